@@ -1,0 +1,73 @@
+"""The controllers' common protocol and the one controller the foundation ships: a joint PD."""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from eco_mpc.actuator import ActuatorCommand
+from eco_mpc.state import RobotState
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the bench drives. A controller sees only :class:`RobotState` and answers with an
+    :class:`ActuatorCommand`; it never touches the simulator.
+
+    ``name`` identifies it in reports and ``config()`` returns a JSON-ready dict of its settings.
+    ``stats()`` may return run statistics (solver failures, tick times) for the summary.
+    """
+
+    name: str
+
+    def reset(self, state: RobotState) -> None: ...
+
+    def step(self, state: RobotState, t: float) -> ActuatorCommand: ...
+
+    def config(self) -> dict: ...
+
+    def stats(self) -> dict: ...
+
+
+class JointPDController:
+    """Holds a joint pose with the actuator interface's 1 kHz PD: tau = Kp (q* - q) - Kd qdot.
+
+    Gains in N m/rad and N m s/rad, one per joint (16) or one per leg joint type (5, both legs).
+    """
+
+    name = "stand"
+
+    def __init__(self, pose: np.ndarray, kp, kd):
+        self.pose = np.asarray(pose, dtype=float).copy()
+        self.kp = _per_joint(kp, "kp")
+        self.kd = _per_joint(kd, "kd")
+        if self.pose.shape != (16,):
+            raise ValueError(f"JointPDController: pose must have 16 joint values, got {self.pose.shape}")
+
+    def reset(self, state: RobotState) -> None:
+        pass
+
+    def step(self, state: RobotState, t: float) -> ActuatorCommand:
+        return ActuatorCommand(q_des=self.pose, kp=self.kp, kd=self.kd)
+
+    def config(self) -> dict:
+        return {"type": "joint_pd", "pose": self.pose.tolist(), "kp": self.kp.tolist(), "kd": self.kd.tolist()}
+
+    def stats(self) -> dict:
+        return {}
+
+
+def _per_joint(gain, label: str) -> np.ndarray:
+    g = np.atleast_1d(np.asarray(gain, dtype=float))
+    if g.size == 1:
+        g = np.full(16, g.item())
+    elif g.size == 5:
+        g = np.concatenate([g, g, np.zeros(6)])
+    elif g.size == 10:
+        g = np.concatenate([g, np.zeros(6)])
+    if g.shape != (16,):
+        raise ValueError(f"{label}: expected 1, 5, 10 or 16 gains, got {g.size}")
+    if np.any(g < 0) or not np.all(np.isfinite(g)):
+        raise ValueError(f"{label}: gains must be finite and non-negative, got {g}")
+    return g

@@ -1,0 +1,86 @@
+"""The controllers' rigid-body model: Pinocchio with BRUCE's joint order handled by name.
+
+Pinocchio free-flyer coordinates: q = [p (3), quat (x, y, z, w), joints (pin order)],
+v = [v_base in the BODY frame (3), omega in the BODY frame (3), qdot (pin order)].
+The bench's state read-out gives the base linear velocity in the WORLD frame and the joints in the
+model order; :meth:`PinocchioRobot.configuration` converts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models.bruce_data import JOINT_NAMES
+from models.joint_order import JointOrder, pinocchio_joint_names
+from models.loaders import load_pinocchio
+
+
+def quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
+    w, x, y, z = quat / np.linalg.norm(quat)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+class PinocchioRobot:
+    """Pinocchio model + data of BRUCE (or a user's URDF) with name-based joint maps."""
+
+    def __init__(self, urdf_path=None, model=None):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model = model if model is not None else load_pinocchio(urdf_path)
+        self.data = self.model.createData()
+        self.order = JointOrder(JOINT_NAMES, pinocchio_joint_names(self.model))
+        self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
+        self.nv = self.model.nv
+        # index of each model-order joint in the pinocchio velocity vector
+        self.v_index = np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in JOINT_NAMES])
+        self.q_index = np.array([self.model.joints[self.model.getJointId(n)].idx_q for n in JOINT_NAMES])
+
+    def frame_id(self, name: str) -> int:
+        if not self.model.existFrame(name):
+            raise KeyError(f"the Pinocchio model has no frame {name!r}")
+        return self.model.getFrameId(name)
+
+    def configuration(self, base_pos, base_quat_wxyz, q_joints, base_lin_vel_world=None,
+                      base_ang_vel_body=None, qdot_joints=None) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) in Pinocchio's conventions from bench-style arrays (joints in model order)."""
+        q = np.zeros(self.model.nq)
+        q[:3] = base_pos
+        w, x, y, z = np.asarray(base_quat_wxyz, dtype=float) / np.linalg.norm(base_quat_wxyz)
+        q[3:7] = (x, y, z, w)
+        q[self.q_index] = q_joints
+        v = np.zeros(self.model.nv)
+        if base_lin_vel_world is not None:
+            v[:3] = quat_wxyz_to_matrix(np.asarray(base_quat_wxyz)).T @ np.asarray(base_lin_vel_world)
+        if base_ang_vel_body is not None:
+            v[3:6] = base_ang_vel_body
+        if qdot_joints is not None:
+            v[self.v_index] = qdot_joints
+        return q, v
+
+    def from_state(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) from an eco_mpc RobotState."""
+        return self.configuration(state.base_pos, state.base_quat, state.q, state.base_lin_vel,
+                                  state.base_ang_vel, state.qdot)
+
+    def com(self, q: np.ndarray) -> np.ndarray:
+        return self.pin.centerOfMass(self.model, self.data, q).copy()
+
+    def frame_position(self, q: np.ndarray, frame: str) -> np.ndarray:
+        self.pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[self.frame_id(frame)].translation.copy()
+
+    def frame_jacobian(self, q: np.ndarray, frame: str) -> np.ndarray:
+        """6 x nv Jacobian of a frame, linear part first, in the world-aligned frame at the frame."""
+        pin = self.pin
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        return pin.getFrameJacobian(self.model, self.data, self.frame_id(frame),
+                                    pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).copy()
+
+    def integrate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return self.pin.integrate(self.model, q, v)
