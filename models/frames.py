@@ -40,5 +40,5 @@ def foot_point_in_ankle_frame(side: str, point_flat) -> np.ndarray:
     return ankle_rotation_at_zero(side).T @ np.asarray(point_flat, dtype=float)
 
 
-def fmt(values, digits: int = 9) -> str:
+def fmt(values, digits: int = 12) -> str:
     return " ".join(f"{float(v):.{digits}g}" for v in values)

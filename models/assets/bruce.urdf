@@ -15,7 +15,7 @@
     </inertial>
   </link>
   <joint name="hip_yaw_l" type="revolute">
-    <origin xyz="0.029216 0.075855745 -0.039765" rpy="0 0 -1.57079633" />
+    <origin xyz="0.029216 0.075855745 -0.039765" rpy="0 0 -1.57079632679" />
     <parent link="base_link" />
     <child link="hip_yaw_link_l" />
     <axis xyz="0 0 1" />
@@ -30,7 +30,7 @@
     </inertial>
   </link>
   <joint name="hip_pitch_l" type="revolute">
-    <origin xyz="0 0 0" rpy="0 1.57079633 0" />
+    <origin xyz="0 0 0" rpy="0 1.57079632679 0" />
     <parent link="hip_yaw_link_l" />
     <child link="hip_pitch_link_l" />
     <axis xyz="0 0 1" />
@@ -45,7 +45,7 @@
     </inertial>
   </link>
   <joint name="hip_roll_l" type="revolute">
-    <origin xyz="0 0 0" rpy="-1.57079633 0 0" />
+    <origin xyz="0 0 0" rpy="-1.57079632679 0 0" />
     <parent link="hip_pitch_link_l" />
     <child link="hip_roll_link_l" />
     <axis xyz="0 0 1" />
@@ -60,7 +60,7 @@
     </inertial>
   </link>
   <joint name="knee_pitch_l" type="revolute">
-    <origin xyz="0.204949408 0 0" rpy="1.57079633 0 0" />
+    <origin xyz="0.204949408 0 0" rpy="1.57079632679 0 0" />
     <parent link="hip_roll_link_l" />
     <child link="knee_pitch_link_l" />
     <axis xyz="0 0 1" />
@@ -90,7 +90,7 @@
     </inertial>
   </link>
   <joint name="hip_yaw_r" type="revolute">
-    <origin xyz="0.029216 -0.075855745 -0.039765" rpy="0 0 -1.57079633" />
+    <origin xyz="0.029216 -0.075855745 -0.039765" rpy="0 0 -1.57079632679" />
     <parent link="base_link" />
     <child link="hip_yaw_link_r" />
     <axis xyz="0 0 1" />
@@ -105,7 +105,7 @@
     </inertial>
   </link>
   <joint name="hip_pitch_r" type="revolute">
-    <origin xyz="0 0 0" rpy="0 1.57079633 0" />
+    <origin xyz="0 0 0" rpy="0 1.57079632679 0" />
     <parent link="hip_yaw_link_r" />
     <child link="hip_pitch_link_r" />
     <axis xyz="0 0 1" />
@@ -120,7 +120,7 @@
     </inertial>
   </link>
   <joint name="hip_roll_r" type="revolute">
-    <origin xyz="0 0 0" rpy="-1.57079633 0 0" />
+    <origin xyz="0 0 0" rpy="-1.57079632679 0 0" />
     <parent link="hip_pitch_link_r" />
     <child link="hip_roll_link_r" />
     <axis xyz="0 0 1" />
@@ -135,7 +135,7 @@
     </inertial>
   </link>
   <joint name="knee_pitch_r" type="revolute">
-    <origin xyz="0.204949408 0 0" rpy="1.57079633 0 0" />
+    <origin xyz="0.204949408 0 0" rpy="1.57079632679 0 0" />
     <parent link="hip_roll_link_r" />
     <child link="knee_pitch_link_r" />
     <axis xyz="0 0 1" />
@@ -165,7 +165,7 @@
     </inertial>
   </link>
   <joint name="shoulder_pitch_r" type="revolute">
-    <origin xyz="0.029216 -0.12375 0.152985" rpy="1.57079633 -1.57079633 0" />
+    <origin xyz="0.029216 -0.12375 0.152985" rpy="1.57079632679 -1.57079632679 0" />
     <parent link="base_link" />
     <child link="shoulder_pitch_link_r" />
     <axis xyz="0 0 1" />
@@ -180,7 +180,7 @@
     </inertial>
   </link>
   <joint name="shoulder_roll_r" type="revolute">
-    <origin xyz="0 0 0" rpy="1.57079633 -1.57079633 0" />
+    <origin xyz="0 0 0" rpy="1.57079632679 -1.57079632679 0" />
     <parent link="shoulder_pitch_link_r" />
     <child link="shoulder_roll_link_r" />
     <axis xyz="0 0 1" />
@@ -195,7 +195,7 @@
     </inertial>
   </link>
   <joint name="elbow_pitch_r" type="revolute">
-    <origin xyz="0.1146 -0.005 0.005" rpy="1.57079633 0 0" />
+    <origin xyz="0.1146 -0.005 0.005" rpy="1.57079632679 0 0" />
     <parent link="shoulder_roll_link_r" />
     <child link="elbow_pitch_link_r" />
     <axis xyz="0 0 1" />
@@ -210,7 +210,7 @@
     </inertial>
   </link>
   <joint name="shoulder_pitch_l" type="revolute">
-    <origin xyz="0.029216 0.12375 0.152985" rpy="-1.57079633 1.57079633 0" />
+    <origin xyz="0.029216 0.12375 0.152985" rpy="-1.57079632679 1.57079632679 0" />
     <parent link="base_link" />
     <child link="shoulder_pitch_link_l" />
     <axis xyz="0 0 1" />
@@ -225,7 +225,7 @@
     </inertial>
   </link>
   <joint name="shoulder_roll_l" type="revolute">
-    <origin xyz="0 0 0" rpy="1.57079633 -1.57079633 0" />
+    <origin xyz="0 0 0" rpy="1.57079632679 -1.57079632679 0" />
     <parent link="shoulder_pitch_link_l" />
     <child link="shoulder_roll_link_l" />
     <axis xyz="0 0 1" />
@@ -240,7 +240,7 @@
     </inertial>
   </link>
   <joint name="elbow_pitch_l" type="revolute">
-    <origin xyz="0.1146 0.005 0.005" rpy="-1.57079633 0 0" />
+    <origin xyz="0.1146 0.005 0.005" rpy="-1.57079632679 0 0" />
     <parent link="shoulder_roll_link_l" />
     <child link="elbow_pitch_link_l" />
     <axis xyz="0 0 1" />
@@ -261,19 +261,19 @@
   </joint>
   <link name="toe_l" />
   <joint name="toe_l_fixed" type="fixed">
-    <origin xyz="0.025 0.05 1.5308085e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.025 0.05 1.53080849893e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_l" />
     <child link="toe_l" />
   </joint>
   <link name="heel_l" />
   <joint name="heel_l_fixed" type="fixed">
-    <origin xyz="0.025 -0.035 -3.6739404e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.025 -0.035 -3.67394039744e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_l" />
     <child link="heel_l" />
   </joint>
   <link name="sole_l" />
   <joint name="sole_l_fixed" type="fixed">
-    <origin xyz="0.03 0 -1.8369702e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.03 0 -1.83697019872e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_l" />
     <child link="sole_l" />
   </joint>
@@ -285,19 +285,19 @@
   </joint>
   <link name="toe_r" />
   <joint name="toe_r_fixed" type="fixed">
-    <origin xyz="0.025 0.05 1.5308085e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.025 0.05 1.53080849893e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_r" />
     <child link="toe_r" />
   </joint>
   <link name="heel_r" />
   <joint name="heel_r_fixed" type="fixed">
-    <origin xyz="0.025 -0.035 -3.6739404e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.025 -0.035 -3.67394039744e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_r" />
     <child link="heel_r" />
   </joint>
   <link name="sole_r" />
   <joint name="sole_r_fixed" type="fixed">
-    <origin xyz="0.03 0 -1.8369702e-18" rpy="-1.57079633 0 1.57079633" />
+    <origin xyz="0.03 0 -1.83697019872e-18" rpy="-1.57079632679 0 1.57079632679" />
     <parent link="ankle_pitch_link_r" />
     <child link="sole_r" />
   </joint>

@@ -1,0 +1,150 @@
+"""The ``eco-mpc`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from eco_mpc.config import ConfigError, apply_overrides, build, load_yaml
+from eco_mpc.provenance import dumps
+
+
+def _add_run_options(p: argparse.ArgumentParser, default_duration: float) -> None:
+    p.add_argument("--duration", type=float, default=default_duration, help="simulated seconds")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="run directory: summary.json, trajectory.npz")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON line, last")
+    p.add_argument("--config", default=None, help="YAML with sections sim, actuator, controller")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config field, e.g. --set actuator.delay_s=0.005")
+
+
+def _configs(args):
+    from eco_mpc.actuator import ActuatorConfig
+    from eco_mpc.simulator import SimConfig
+
+    values = load_yaml(args.config) if args.config else {}
+    values = apply_overrides(values, args.set)
+    unknown = sorted(set(values) - {"sim", "actuator", "controller"})
+    if unknown:
+        raise ConfigError(f"unknown config section(s) {unknown}; known: sim, actuator, controller")
+    sim = build(SimConfig, values.get("sim"), "sim")
+    actuator = build(ActuatorConfig, values["actuator"], "actuator") if "actuator" in values else None
+    return sim, actuator, values.get("controller") or {}
+
+
+def _print_summary(summary: dict, as_json: bool) -> None:
+    keys = ("controller", "fell", "fall_reason", "duration_s", "sim_time_s", "mean_speed_mps", "lateral_drift_m",
+            "yaw_drift_deg", "mech_power_w", "positive_power_w", "motor_power_w", "cot", "energy_per_m_j",
+            "base_height_m", "steps", "qp_failures", "wbc_tick_ms", "real_time_factor", "mass_kg", "seed")
+    for k in keys:
+        if k in summary and summary[k] is not None:
+            v = summary[k]
+            print(f"  {k:18s} {v:.4g}" if isinstance(v, float) else f"  {k:18s} {v}")
+    if as_json:
+        print(dumps(summary))
+
+
+def cmd_stand(args) -> int:
+    from eco_mpc.registry import StandConfig, make_controller
+    from eco_mpc.runner import run_controller
+
+    sim, actuator, ctrl_values = _configs(args)
+    stand = build(StandConfig, ctrl_values, "controller")
+    controller = make_controller("stand", stand_config=stand)
+    result = run_controller(controller, args.duration, seed=args.seed, pose=stand.pose, sim_config=sim,
+                            actuator_config=actuator)
+    if args.out:
+        result.save(args.out)
+    print(f"eco-mpc stand: {args.duration:g} s, seed {args.seed}")
+    _print_summary(result.summary, args.json)
+    return 0
+
+
+def cmd_walk(args) -> int:
+    from eco_mpc.registry import make_controller, start_pose
+    from eco_mpc.runner import CommandEvent, run_controller
+    from eco_mpc.walk_checks import check_command
+
+    sim, actuator, ctrl_values = _configs(args)
+    check_command(args.speed, args.vy, args.yaw_rate)
+    spec = args.controller
+    options = dict(ctrl_values)
+    if spec == "policy":
+        if not args.policy:
+            raise ConfigError("--controller policy needs --policy PATH")
+        spec = f"policy:{args.policy}"
+    controller = make_controller(spec, **options)
+    commands = [CommandEvent(0.0, args.speed, args.vy, args.yaw_rate)]
+    viewer = None
+    if args.viz:
+        from eco_mpc.viz import LiveViewer
+
+        viewer = LiveViewer()
+    result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
+                            sim_config=sim, actuator_config=actuator, commands=commands,
+                            window_start_s=min(args.window_start, args.duration / 2),
+                            on_step=viewer.on_step if viewer else None)
+    result.summary["command"] = {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate}
+    if args.out:
+        result.save(args.out)
+        extra = getattr(controller, "save_plan", None)
+        if extra is not None:
+            extra(args.out, result.trajectory)
+    print(f"eco-mpc walk: controller {args.controller}, vx {args.speed:g} m/s, vy {args.vy:g} m/s, "
+          f"yaw rate {args.yaw_rate:g} rad/s, {args.duration:g} s, seed {args.seed}")
+    _print_summary(result.summary, args.json)
+    return 0
+
+
+def cmd_policy_info(args) -> int:
+    from rl_bridge.info import policy_info
+
+    info = policy_info(args.path)
+    for k, v in info.items():
+        print(f"  {k:18s} {v}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="eco-mpc", description="BRUCE control lab: MPC walking, learned "
+                                     "policies, energy and push-recovery benchmarks in MuJoCo.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("stand", help="hold the vendor stance by joint PD")
+    _add_run_options(p, 10.0)
+    p.set_defaults(func=cmd_stand)
+
+    p = sub.add_parser("walk", help="walk with a controller at a velocity command")
+    p.add_argument("--controller", default="mpc", help="mpc | policy | stand")
+    p.add_argument("--policy", default=None, help="policy file (ECO/rsl_rl checkpoint, TorchScript, ONNX)")
+    p.add_argument("--speed", type=float, default=0.1, help="forward speed command vx (m/s)")
+    p.add_argument("--vy", type=float, default=0.0, help="lateral speed command (m/s)")
+    p.add_argument("--yaw-rate", type=float, default=0.0, help="yaw rate command (rad/s)")
+    p.add_argument("--window-start", type=float, default=5.0,
+                   help="speed and power are averaged from this time to the end (s)")
+    p.add_argument("--viz", action="store_true", help="stream the run to meshcat")
+    _add_run_options(p, 10.0)
+    p.set_defaults(func=cmd_walk)
+
+    p = sub.add_parser("policy", help="inspect learned policies")
+    psub = p.add_subparsers(dest="policy_command", required=True)
+    pi = psub.add_parser("info", help="format, layer sizes, observation spec and action size")
+    pi.add_argument("path")
+    pi.set_defaults(func=cmd_policy_info)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, ValueError, KeyError, FileNotFoundError, ImportError) as exc:
+        print(f"eco-mpc: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,216 @@
+"""Swing-foot (ankle) trajectories re-solved every tick toward a moving foothold and end time.
+
+Per axis the curve is a quintic with position, velocity and acceleration fixed at both ends of a
+segment (a quintic Hermite segment). x and y run in one segment from the current desired state to
+(target, 0, 0) at t_end. z runs in two segments: up to (z_apex, 0, 0) at t_apex, then down to
+(z_touchdown, -v_late, 0) at t_end, with
+
+    z_apex      = stance ankle z + apex_height      (0.035 m), t_apex = t_start + apex_time (0.10 s)
+    z_touchdown = target ankle z - touchdown_depth  (the foot aims 2 mm below the ground)
+
+After t_end (late contact) x, y hold the target and z keeps descending at the constant speed
+v_late, so the curve stays C1 and the foot keeps pressing down until contact is detected.
+
+Re-solving starts each segment from the CURRENT DESIRED state (not the measured one), so the
+reference is C2 at every replan; with an unchanged target the re-solved curve is the same curve.
+Within ``min_horizon`` of a segment's end the segment is kept (a quintic over a vanishing interval
+is ill-conditioned), which also freezes the target in the last ticks.
+
+Two interchangeable implementations: :class:`QuinticSwing` (power basis) and :class:`BezierSwing`
+(degree-5 Bezier / Bernstein basis; identical curves for identical boundary data, and its control
+points bound the curve, e.g. for clearance checks).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SwingConfig:
+    """apex_height [m] above the stance ankle, apex_time [s] after lift-off, touchdown_depth [m]
+    below the target, late_descent_speed [m/s] (touchdown vz and late descent), min_horizon [s]."""
+
+    apex_height: float = 0.035
+    apex_time: float = 0.10
+    touchdown_depth: float = 0.002
+    late_descent_speed: float = 0.05
+    min_horizon: float = 0.005
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("apex_height", 0.0, 0.5), ("apex_time", 0.0, 2.0),
+                             ("touchdown_depth", 0.0, 0.05), ("late_descent_speed", 0.0, 2.0),
+                             ("min_horizon", 0.0, 0.1)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{name} must be in [{lo}, {hi}], got {v!r}")
+        if self.apex_time <= self.min_horizon:
+            raise ValueError(f"apex_time must exceed min_horizon ({self.min_horizon}), got {self.apex_time}")
+
+
+class SwingTrajectory(Protocol):
+    """What a controller needs from a swing-foot reference."""
+
+    def start(self, t0: float, pos0, target, t_end: float, stance_ankle_z: float,
+              vel0=None, acc0=None) -> None: ...
+
+    def update(self, t: float, target=None, t_end: float | None = None) -> None: ...
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+# --------------------------------------------------------------------------------- segments
+class QuinticSegment:
+    """x(t0 + s) = sum_i c_i s^i, s in [0, h], matching (p, v, a) at both ends (any dimension)."""
+
+    def __init__(self, t0, t1, p0, v0, a0, p1, v1, a1):
+        h = t1 - t0
+        if not h > 0:
+            raise ValueError(f"segment duration must be positive, got {h}")
+        p0, v0, a0, p1, v1, a1 = (np.asarray(q, dtype=float) for q in (p0, v0, a0, p1, v1, a1))
+        dp = p1 - p0
+        self.t0, self.t1 = float(t0), float(t1)
+        self.c = np.array([
+            p0, v0, 0.5 * a0,
+            (20 * dp - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h * h) / (2 * h ** 3),
+            (-30 * dp + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h * h) / (2 * h ** 4),
+            (12 * dp - 6 * (v1 + v0) * h - (a0 - a1) * h * h) / (2 * h ** 5),
+        ])
+
+    def sample(self, t):
+        s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
+        c = self.c
+        pos = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        vel = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
+        acc = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
+        return pos, vel, acc
+
+
+class BezierSegment:
+    """Degree-5 Bezier in normalised time u = (t - t0) / h with control points from end states."""
+
+    def __init__(self, t0, t1, p0, v0, a0, p1, v1, a1):
+        h = t1 - t0
+        if not h > 0:
+            raise ValueError(f"segment duration must be positive, got {h}")
+        p0, v0, a0, p1, v1, a1 = (np.asarray(q, dtype=float) for q in (p0, v0, a0, p1, v1, a1))
+        self.t0, self.t1, self.h = float(t0), float(t1), h
+        # B'(0) = 5 (P1 - P0) / h,  B''(0) = 20 (P2 - 2 P1 + P0) / h^2 (and mirrored at u = 1)
+        q1 = p0 + v0 * h / 5.0
+        q2 = 2 * q1 - p0 + a0 * h * h / 20.0
+        q4 = p1 - v1 * h / 5.0
+        q3 = 2 * q4 - p1 + a1 * h * h / 20.0
+        self.ctrl = np.array([p0, q1, q2, q3, q4, p1])
+
+    @staticmethod
+    def _bernstein(points, u):
+        pts = points.copy()
+        for r in range(1, len(points)):
+            pts = (1 - u) * pts[:-1] + u * pts[1:]
+        return pts[0]
+
+    def sample(self, t):
+        u = min(max((t - self.t0) / self.h, 0.0), 1.0)
+        P = self.ctrl
+        d1 = 5.0 * np.diff(P, axis=0)
+        d2 = 4.0 * np.diff(d1, axis=0)
+        return (self._bernstein(P, u), self._bernstein(d1, u) / self.h,
+                self._bernstein(d2, u) / self.h ** 2)
+
+
+# --------------------------------------------------------------------------------- swing
+class _SwingBase:
+    _segment = QuinticSegment
+
+    def __init__(self, config: SwingConfig | None = None):
+        self.config = config or SwingConfig()
+        self._xy = None
+        self._z_up = None
+        self._z_down = None
+
+    @property
+    def started(self) -> bool:
+        return self._xy is not None
+
+    def start(self, t0: float, pos0, target, t_end: float, stance_ankle_z: float,
+              vel0=None, acc0=None) -> None:
+        """Lift-off at t0 from pos0 (3,) [m] toward target (3,) (ankle xyz when flat on the ground)."""
+        cfg = self.config
+        pos0 = np.asarray(pos0, dtype=float).reshape(3)
+        vel0 = np.zeros(3) if vel0 is None else np.asarray(vel0, dtype=float).reshape(3)
+        acc0 = np.zeros(3) if acc0 is None else np.asarray(acc0, dtype=float).reshape(3)
+        if not t_end - t0 > cfg.apex_time + cfg.min_horizon:
+            raise ValueError(f"swing duration t_end - t0 = {t_end - t0:.4f} s must exceed "
+                             f"apex_time + min_horizon = {cfg.apex_time + cfg.min_horizon:.4f} s")
+        self.t_start = float(t0)
+        self.t_apex = float(t0) + cfg.apex_time
+        self.z_apex = float(stance_ankle_z) + cfg.apex_height
+        self._set_target(target, t_end)
+        self._solve_from(self.t_start, pos0, vel0, acc0)
+
+    def _set_target(self, target, t_end):
+        cfg = self.config
+        target = np.asarray(target, dtype=float).reshape(3)
+        self.target = target.copy()
+        # the down segment needs some time after the apex
+        self.t_end = max(float(t_end), self.t_apex + cfg.min_horizon)
+        self.z_touchdown = float(target[2]) - cfg.touchdown_depth
+
+    def _solve_from(self, t, pos, vel, acc):
+        cfg = self.config
+        seg = self._segment
+        z2 = np.zeros(2)
+        self._xy = seg(t, self.t_end, pos[:2], vel[:2], acc[:2], self.target[:2], z2, z2)
+        if t < self.t_apex:
+            if self.t_apex - t >= cfg.min_horizon or self._z_up is None:
+                self._z_up = seg(t, self.t_apex, pos[2:], vel[2:], acc[2:], [self.z_apex], [0.0], [0.0])
+            self._z_down = seg(self.t_apex, self.t_end, [self.z_apex], [0.0], [0.0],
+                               [self.z_touchdown], [-cfg.late_descent_speed], [0.0])
+        else:
+            self._z_up = None
+            self._z_down = seg(t, self.t_end, pos[2:], vel[2:], acc[2:],
+                               [self.z_touchdown], [-cfg.late_descent_speed], [0.0])
+
+    def update(self, t: float, target=None, t_end: float | None = None) -> None:
+        """Re-solve from the current desired state at time t toward a new target / end time."""
+        if not self.started:
+            raise RuntimeError("call start() before update()")
+        if t >= self.t_end - self.config.min_horizon:
+            return  # touchdown is imminent or late: keep the curve (and the descent)
+        pos, vel, acc = self.sample(t)
+        new_end = self.t_end if t_end is None else max(float(t_end), t + self.config.min_horizon)
+        self._set_target(self.target if target is None else target, new_end)
+        self._solve_from(t, pos, vel, acc)
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Desired ankle position [m], velocity [m/s] and acceleration [m/s^2] at time t."""
+        if not self.started:
+            raise RuntimeError("call start() before sample()")
+        if t > self.t_end:
+            v = self.config.late_descent_speed
+            pos = np.array([self.target[0], self.target[1], self.z_touchdown - v * (t - self.t_end)])
+            return pos, np.array([0.0, 0.0, -v]), np.zeros(3)
+        pxy, vxy, axy = self._xy.sample(t)
+        seg_z = self._z_up if (self._z_up is not None and t < self.t_apex) else self._z_down
+        pz, vz, az = seg_z.sample(t)
+        return np.concatenate((pxy, pz)), np.concatenate((vxy, vz)), np.concatenate((axy, az))
+
+
+class QuinticSwing(_SwingBase):
+    """Swing trajectory from quintic polynomials (power basis); see the module docstring."""
+
+    _segment = QuinticSegment
+
+
+class BezierSwing(_SwingBase):
+    """Swing trajectory from degree-5 Bezier segments; same boundary data as :class:`QuinticSwing`."""
+
+    _segment = BezierSegment
+
+    def height_bound(self) -> float:
+        """Upper bound on the swing z over the remaining curve (max of the z control points)."""
+        segs = [s for s in (self._z_up, self._z_down) if s is not None]
+        return float(max(s.ctrl.max() for s in segs))

@@ -1,0 +1,380 @@
+"""Policy runtimes behind one interface, and ``load_policy(path)`` that picks the right one.
+
+Three file formats run here:
+
+* ``checkpoint`` -- an rsl_rl / ECO training checkpoint: a ``torch.save`` dict whose
+  ``model_state_dict`` holds ``actor.{0,2,4,...}.{weight,bias}`` (Linear layers with ELU between
+  them), ``critic.*``, optionally ``cost_critic.*``, and ``std``. Layer sizes come from the weights.
+  An empirical observation normaliser saved by rsl_rl (``obs_norm_state_dict`` or
+  ``actor_obs_normalizer.*`` keys: ``_mean``, ``_std``; y = (x - mean) / (std + 0.01)) is applied.
+  The action is the actor's mean (deterministic).
+* ``torchscript`` -- a scripted/traced module (legged_gym, humanoid-gym exports).
+* ``onnx`` -- an ONNX graph run by onnxruntime (MuJoCo Playground, Isaac Lab exports, which bake
+  their normaliser into the graph).
+
+Every runtime is a :class:`Policy`: ``obs_dim``, ``action_dim``, ``format``, ``layer_sizes``
+(actor widths [in, hidden..., out] where known) and ``policy(obs) -> actions`` on a (obs_dim,) or
+(B, obs_dim) array. torch and onnxruntime belong to the ``[rl]`` extra and are imported only when a
+file needs them.
+"""
+
+from __future__ import annotations
+
+import warnings
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from rl_bridge.observations import ObservationSpec, get_spec
+
+RL_EXTRA_HINT = "pip install 'eco-mpc[rl]'"
+FORMATS = ("checkpoint", "torchscript", "onnx")
+NORMALIZER_EPS = 1e-2  # rsl_rl's EmpiricalNormalization default
+
+
+def _import_torch():
+    try:
+        import torch
+    except ImportError as exc:
+        raise ImportError(f"running a PyTorch policy needs torch: {RL_EXTRA_HINT}") from exc
+    return torch
+
+
+def _import_onnxruntime():
+    try:
+        import onnxruntime
+    except ImportError as exc:
+        raise ImportError(f"running an ONNX policy needs onnxruntime: {RL_EXTRA_HINT}") from exc
+    return onnxruntime
+
+
+class Policy:
+    """A deterministic policy: ``actions = policy(obs)``.
+
+    Attributes: ``obs_dim``, ``action_dim`` (ints), ``format`` (one of FORMATS), ``layer_sizes``
+    (list of actor widths or None), ``path`` (the file it came from, or None), ``metadata`` (dict).
+    """
+
+    format = "abstract"
+
+    def __init__(self, obs_dim: int, action_dim: int, layer_sizes: list[int] | None = None,
+                 path: Path | None = None, metadata: dict | None = None):
+        self.obs_dim = int(obs_dim)
+        self.action_dim = int(action_dim)
+        self.layer_sizes = layer_sizes
+        self.path = path
+        self.metadata = metadata or {}
+
+    def __call__(self, obs) -> np.ndarray:
+        x = np.asarray(obs, dtype=np.float32)
+        if x.ndim not in (1, 2) or x.shape[-1] != self.obs_dim:
+            raise ValueError(f"observation has shape {x.shape} (size {x.shape[-1] if x.ndim else 1}); "
+                             f"this policy expects {self.obs_dim} values, as (obs_dim,) or (B, obs_dim)")
+        batch = x.reshape(-1, self.obs_dim)
+        out = np.asarray(self._run(batch), dtype=np.float64).reshape(batch.shape[0], -1)
+        if out.shape[1] != self.action_dim:
+            raise RuntimeError(f"{self.format} policy returned {out.shape[1]} actions, expected {self.action_dim}")
+        return out[0] if x.ndim == 1 else out
+
+    def _run(self, batch: np.ndarray) -> np.ndarray:  # (B, obs_dim) float32 -> (B, action_dim)
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        return {"format": self.format, "path": None if self.path is None else str(self.path),
+                "obs_dim": self.obs_dim, "action_dim": self.action_dim, "layer_sizes": self.layer_sizes,
+                **self.metadata}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(obs_dim={self.obs_dim}, action_dim={self.action_dim}, format={self.format!r})"
+
+
+# --- checkpoints ---------------------------------------------------------------------------------
+
+def _mlp_layer_indices(state_dict: dict, prefix: str) -> list[int]:
+    return sorted(int(k.split(".")[1]) for k in state_dict
+                  if k.startswith(prefix + ".") and k.endswith(".weight") and k.split(".")[1].isdigit())
+
+
+def check_checkpoint(ckpt, path: Path | str = "checkpoint") -> dict:
+    """Validate the rsl_rl layout; return ``model_state_dict``. Raise KeyError naming missing keys."""
+    if not isinstance(ckpt, dict):
+        raise ValueError(f"{path}: a checkpoint must be a dict holding 'model_state_dict', got {type(ckpt).__name__}")
+    if "model_state_dict" not in ckpt:
+        raise KeyError(f"{path}: checkpoint is missing the key 'model_state_dict' "
+                       f"(top-level keys: {sorted(map(str, ckpt))})")
+    sd = ckpt["model_state_dict"]
+    idx = _mlp_layer_indices(sd, "actor")
+    if not idx:
+        raise KeyError(f"{path}: 'model_state_dict' has no actor weights; missing keys: 'actor.0.weight', "
+                       f"'actor.0.bias' (found: {sorted(sd)[:12]})")
+    expected = [f"actor.{i}.{p}" for i in range(0, idx[-1] + 1, 2) for p in ("weight", "bias")]
+    missing = [k for k in expected if k not in sd]
+    if missing:
+        raise KeyError(f"{path}: 'model_state_dict' is missing keys {missing}")
+    return sd
+
+
+def _normalizer_stats(ckpt: dict) -> tuple[np.ndarray, np.ndarray] | None:
+    """(mean, std) of an rsl_rl empirical observation normaliser saved with the checkpoint, if any."""
+    sources = []
+    if isinstance(ckpt.get("obs_norm_state_dict"), dict):
+        sources.append((ckpt["obs_norm_state_dict"], ""))
+    sources.append((ckpt["model_state_dict"], "actor_obs_normalizer."))
+    for sd, prefix in sources:
+        if f"{prefix}_mean" in sd and f"{prefix}_std" in sd:
+            mean = np.asarray(sd[f"{prefix}_mean"].detach().cpu().numpy(), dtype=np.float64).reshape(-1)
+            std = np.asarray(sd[f"{prefix}_std"].detach().cpu().numpy(), dtype=np.float64).reshape(-1)
+            return mean, std
+    return None
+
+
+def actor_module(ckpt: dict, path: Path | str = "checkpoint"):
+    """The deployable part of a checkpoint as a torch module: optional normaliser, then the actor.
+
+    Returns (module, actor layer sizes, activation name, whether a normaliser is included).
+    """
+    torch = _import_torch()
+    from rl_bridge.networks import linear_sizes, mlp
+
+    sd = check_checkpoint(ckpt, path)
+    sizes = linear_sizes(sd, "actor")
+    activation = "elu"
+    arch = ckpt.get("architecture")
+    if isinstance(arch, dict) and isinstance(arch.get("activation"), str):
+        activation = arch["activation"]
+    actor = mlp(sizes[0], sizes[1:-1], sizes[-1], activation)
+    actor.load_state_dict({k[len("actor."):]: v for k, v in sd.items() if k.startswith("actor.")})
+    norm = _normalizer_stats(ckpt)
+    if norm is not None:
+        mean, std = norm
+        if mean.size != sizes[0] or std.size != sizes[0]:
+            raise ValueError(f"{path}: observation normaliser has {mean.size} values, the actor takes {sizes[0]}")
+        module = torch.nn.Sequential(_Normalizer(torch, mean, std), actor)
+    else:
+        module = actor
+    module.eval()
+    for p in module.parameters():
+        p.requires_grad_(False)
+    return module, sizes, activation, norm is not None
+
+
+def _Normalizer(torch, mean: np.ndarray, std: np.ndarray):
+    class Normalizer(torch.nn.Module):
+        """y = (x - mean) / (std + eps), rsl_rl's empirical normalisation at inference."""
+
+        def __init__(self):
+            super().__init__()
+            self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+            self.register_buffer("denom", torch.as_tensor(std + NORMALIZER_EPS, dtype=torch.float32))
+
+        def forward(self, x):
+            return (x - self.mean) / self.denom
+    return Normalizer()
+
+
+def load_checkpoint(path: Path | str):
+    """``torch.load`` a training checkpoint on the CPU, tensors and plain containers only."""
+    torch = _import_torch()
+    try:
+        return torch.load(str(path), map_location="cpu", weights_only=True)
+    except Exception as exc:  # the safe unpickler refuses arbitrary objects
+        raise ValueError(f"{path}: could not read it as a PyTorch checkpoint of tensors ({exc})") from exc
+
+
+class CheckpointPolicy(Policy):
+    """Actor mean of an rsl_rl / ECO checkpoint, evaluated with torch on the CPU."""
+
+    format = "checkpoint"
+
+    def __init__(self, path: Path | str, ckpt: dict | None = None):
+        torch = _import_torch()
+        path = Path(path)
+        ckpt = load_checkpoint(path) if ckpt is None else ckpt
+        self.module, sizes, activation, normalized = actor_module(ckpt, path)
+        sd = ckpt["model_state_dict"]
+        meta = {"activation": activation, "obs_normalizer": normalized,
+                "iteration": ckpt.get("iter") if isinstance(ckpt.get("iter"), int) else None}
+        from rl_bridge.networks import linear_sizes
+        for head in ("critic", "cost_critic"):
+            if _mlp_layer_indices(sd, head):
+                meta[f"{head}_sizes"] = linear_sizes(sd, head)
+        if "std" in sd:
+            std = sd["std"].detach().cpu().numpy().reshape(-1)
+            if std.size != sizes[-1]:
+                raise ValueError(f"{path}: 'std' has {std.size} values but the actor outputs {sizes[-1]}")
+            meta["std"] = std.astype(float).tolist()
+        super().__init__(sizes[0], sizes[-1], sizes, path, meta)
+        self._torch = torch
+
+    def _run(self, batch):
+        with self._torch.inference_mode():
+            return self.module(self._torch.from_numpy(np.ascontiguousarray(batch))).numpy()
+
+
+# --- TorchScript ---------------------------------------------------------------------------------
+
+class TorchScriptPolicy(Policy):
+    """A TorchScript module mapping (B, obs_dim) float32 to (B, action_dim)."""
+
+    format = "torchscript"
+
+    def __init__(self, path: Path | str, obs_dim: int | None = None):
+        torch = _import_torch()
+        path = Path(path)
+        with warnings.catch_warnings():
+            # deprecated in torch, still the format legged_gym / humanoid-gym policies ship in
+            warnings.simplefilter("ignore", DeprecationWarning)
+            self.module = torch.jit.load(str(path), map_location="cpu").eval()
+        self._torch = torch
+        weights = [v for v in self.module.state_dict().values() if v.ndim == 2]
+        sizes = None
+        if weights:
+            sizes = [int(weights[0].shape[1])] + [int(w.shape[0]) for w in weights]
+        if obs_dim is None:
+            if sizes is None:
+                raise ValueError(f"{path}: cannot tell the input size of this TorchScript module; pass obs_dim")
+            obs_dim = sizes[0]
+        probe = self._forward(np.zeros((1, obs_dim), dtype=np.float32))
+        super().__init__(obs_dim, probe.shape[-1], sizes, path)
+
+    def _forward(self, batch):
+        with self._torch.inference_mode():
+            out = self.module(self._torch.from_numpy(np.ascontiguousarray(batch)))
+        if isinstance(out, (tuple, list)):
+            out = out[0]
+        return out.numpy().reshape(batch.shape[0], -1)
+
+    def _run(self, batch):
+        return self._forward(batch)
+
+
+# --- ONNX ----------------------------------------------------------------------------------------
+
+def _onnx_layer_sizes(path: Path) -> list[int] | None:
+    """Widths of the Gemm/MatMul chain from the graph's 2-D initialisers (needs the onnx package)."""
+    try:
+        import onnx
+        from onnx import numpy_helper
+    except ImportError:
+        return None
+    model = onnx.load(str(path))
+    inits = {i.name: numpy_helper.to_array(i) for i in model.graph.initializer}
+    sizes: list[int] = []
+    for node in model.graph.node:
+        if node.op_type not in ("Gemm", "MatMul") or len(node.input) < 2 or node.input[1] not in inits:
+            continue
+        w = inits[node.input[1]]
+        if w.ndim != 2:
+            continue
+        trans_b = any(a.name == "transB" and a.i == 1 for a in node.attribute)
+        n_in, n_out = (w.shape[1], w.shape[0]) if trans_b else (w.shape[0], w.shape[1])
+        if not sizes:
+            sizes.append(int(n_in))
+        sizes.append(int(n_out))
+    return sizes or None
+
+
+class OnnxPolicy(Policy):
+    """An ONNX graph run by onnxruntime on the CPU; the first input is the observation."""
+
+    format = "onnx"
+
+    def __init__(self, path: Path | str, obs_dim: int | None = None):
+        ort = _import_onnxruntime()
+        path = Path(path)
+        opts = ort.SessionOptions()
+        # policies are small: one thread avoids fighting the physics loop for cores
+        opts.intra_op_num_threads = 1
+        opts.inter_op_num_threads = 1
+        try:
+            self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+        except Exception as exc:
+            raise ValueError(f"{path}: onnxruntime could not load it as an ONNX model ({exc})") from exc
+        inp = self.session.get_inputs()[0]
+        self._input_name = inp.name
+        shape = list(inp.shape)
+        self._fixed_batch = shape[0] if len(shape) == 2 and isinstance(shape[0], int) else None
+        if obs_dim is None:
+            if not (shape and isinstance(shape[-1], int)):
+                raise ValueError(f"{path}: the ONNX input {inp.name!r} has no fixed size ({shape}); pass obs_dim")
+            obs_dim = shape[-1]
+        probe = self._forward(np.zeros((1, obs_dim), dtype=np.float32))
+        super().__init__(obs_dim, probe.shape[-1], _onnx_layer_sizes(path), path,
+                         {"input_name": inp.name})
+
+    def _forward(self, batch):
+        if self._fixed_batch is not None and batch.shape[0] != self._fixed_batch:
+            # an export with a fixed batch of 1 (common): evaluate row by row
+            return np.concatenate([self._forward(batch[i:i + 1]) for i in range(batch.shape[0])])
+        out = self.session.run(None, {self._input_name: np.ascontiguousarray(batch, dtype=np.float32)})[0]
+        return np.asarray(out).reshape(batch.shape[0], -1)
+
+    def _run(self, batch):
+        return self._forward(batch)
+
+
+# --- detection and loading -----------------------------------------------------------------------
+
+def detect_format(path: Path | str) -> str:
+    """'checkpoint', 'torchscript' or 'onnx' from the file's content (then its suffix)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"policy file not found: {path}")
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as zf:
+            names = zf.namelist()
+        # torch.jit.save writes the module's code and constants; torch.save only data.pkl
+        if any("/code/" in n or n.endswith("constants.pkl") for n in names):
+            return "torchscript"
+        if any(n.endswith("data.pkl") for n in names):
+            return "checkpoint"
+        raise ValueError(f"{path}: a zip archive that is neither a torch checkpoint nor TorchScript")
+    with open(path, "rb") as fh:
+        head = fh.read(2)
+    if head[:1] == b"\x80":  # a pickle (torch.save with the legacy serialisation)
+        return "checkpoint"
+    if path.suffix.lower() == ".onnx" or head[:1] == b"\x08":  # ModelProto field 1 (ir_version)
+        return "onnx"
+    raise ValueError(f"{path}: unknown policy format; expected a torch checkpoint (.pt), a TorchScript "
+                     f"file (.pt/.jit) or an ONNX file (.onnx)")
+
+
+def load_policy(path: Path | str, *, format: str | None = None,
+                obs_spec: ObservationSpec | str | None = None, action_dim: int | None = 10,
+                obs_dim: int | None = None) -> Policy:
+    """Load a policy file as a :class:`Policy`.
+
+    format: force 'checkpoint' | 'torchscript' | 'onnx' (default: detected from the file).
+    obs_spec: if given, the policy's input size must equal the spec's ``obs_dim``.
+    action_dim: required action size (10 leg joints); None skips the check.
+    obs_dim: input size for TorchScript/ONNX files that do not reveal it.
+    Raises FileNotFoundError, KeyError (missing checkpoint keys), ValueError (unknown format, size
+    mismatches), ImportError (torch/onnxruntime missing).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"policy file not found: {path}")
+    fmt = detect_format(path) if format is None else format
+    if fmt not in FORMATS:
+        raise ValueError(f"unknown policy format {fmt!r}; choose from {FORMATS}")
+    if fmt == "checkpoint":
+        policy: Policy = CheckpointPolicy(path)
+    elif fmt == "torchscript":
+        policy = TorchScriptPolicy(path, obs_dim)
+    else:
+        policy = OnnxPolicy(path, obs_dim)
+    if obs_spec is not None:
+        check_obs_size(policy, obs_spec)
+    if action_dim is not None and policy.action_dim != action_dim:
+        raise ValueError(f"{path}: policy outputs {policy.action_dim} actions, expected {action_dim} "
+                         f"(one per leg joint)")
+    return policy
+
+
+def check_obs_size(policy: Policy, obs_spec: ObservationSpec | str) -> None:
+    """Raise ValueError naming both sizes when the policy input does not fit the observation spec."""
+    spec = get_spec(obs_spec)
+    if policy.obs_dim != spec.obs_dim:
+        raise ValueError(f"policy input size {policy.obs_dim} does not match observation spec "
+                         f"{spec.name!r} of size {spec.obs_dim} ({spec.frame_size} x {spec.history} frames)")

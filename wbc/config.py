@@ -1,0 +1,157 @@
+"""Typed, validated settings of the whole-body QP: task weights and gains, contact limits, solver.
+
+Defaults are the reference design's (weights and gains of the vendor's TSID-style controller); the
+few figures the reference does not give (CoM gains, swing-foot orientation gains, posture and arm
+hold) are this project's choices and are marked as such. Units: gains in 1/s^2 (Kp) and 1/s (Kd),
+forces in N, friction coefficient dimensionless.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+SOLVERS = ("proxqp", "osqp", "daqp", "quadprog")
+
+
+def _check_range(owner: str, name: str, value, lo: float, hi: float) -> None:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if not np.all(np.isfinite(arr)) or np.any(arr < lo) or np.any(arr > hi):
+        raise ValueError(f"{owner}.{name}={value} is outside [{lo}, {hi}]")
+
+
+def _check_len(owner: str, name: str, value, n: int) -> None:
+    if len(value) != n:
+        raise ValueError(f"{owner}.{name} needs {n} values, got {len(value)}")
+
+
+@dataclass
+class WBCConfig:
+    """Whole-body QP settings.
+
+    Tasks (residual ||J vdot + Jdot v - a_des||^2 weighted per row):
+      angular momentum: kdot_d = -diag(k_damping) k, weight w_angular_momentum.
+      linear momentum: m [Kp (c_d - c) + Kd (cdot_d - cdot) + cddot_ff], weight (wl, wl, w_com_z) with
+        wl = w_com_xy_double in double stance, w_com_xy_single in single stance.
+      base orientation: Kp, Kd per body axis (roll, pitch, yaw), weight w_base_orientation.
+      stance points: zero acceleration, weight w_stance.
+      swing ankle: Kp, Kd on the ankle position, weight w_swing_ankle.
+      swing foot pitch and yaw: Kp, Kd, weight w_swing_foot_orientation.
+      posture (legs) and arm hold: joint PD accelerations, weights w_posture and w_arm_hold.
+    Regularization: reg_vdot on every acceleration, reg_force on every force component.
+    Contacts: friction pyramid mu, stance normal force in [fz_min, fz_max] N.
+    Solver: one of SOLVERS; solver_eps the absolute/relative tolerance of the iterative back ends.
+    """
+
+    # centroidal angular momentum
+    k_damping: tuple = (10.0, 10.0, 1.0)
+    w_angular_momentum: float = 1.0
+    # linear momentum / CoM (gains: project choice, the reference gives none)
+    com_kp: tuple = (50.0, 50.0, 100.0)
+    com_kd: tuple = (14.0, 14.0, 20.0)
+    w_com_xy_double: float = 50.0
+    w_com_xy_single: float = 1.0
+    w_com_z: float = 100.0
+    # base orientation
+    base_kp: tuple = (1000.0, 1000.0, 200.0)
+    base_kd: tuple = (50.0, 50.0, 20.0)
+    w_base_orientation: float = 10.0
+    # contacts
+    w_stance: float = 1e3
+    # swing foot
+    swing_kp: float = 1000.0
+    swing_kd: float = 100.0
+    w_swing_ankle: float = 50.0
+    swing_rot_kp: float = 300.0   # project choice
+    swing_rot_kd: float = 35.0    # project choice
+    w_swing_foot_orientation: float = 1.0
+    # posture regularization of the legs and the arm hold (project choice)
+    posture_kp: float = 100.0
+    posture_kd: float = 20.0
+    w_posture: float = 1e-2
+    arm_kp: float = 100.0
+    arm_kd: float = 20.0
+    w_arm_hold: float = 1e-1
+    # regularization
+    reg_vdot: float = 1e-4
+    reg_force: float = 1e-3
+    # contact limits
+    mu: float = 0.5
+    fz_min: float = 1.0
+    fz_max: float = 100.0
+    # torque envelope: motor peak (N m); None keeps models.actuation's figure
+    motor_peak: float | None = None
+    # solver
+    solver: str = "proxqp"
+    solver_eps: float = 1e-6
+    solver_max_iter: int = 1000
+    timing_window: int = 200_000
+
+    def __post_init__(self):
+        o = "WBCConfig"
+        for name in ("k_damping", "com_kp", "com_kd", "base_kp", "base_kd"):
+            _check_len(o, name, getattr(self, name), 3)
+            _check_range(o, name, getattr(self, name), 0.0, 1e5)
+        for name in ("swing_kp", "swing_kd", "swing_rot_kp", "swing_rot_kd", "posture_kp", "posture_kd",
+                     "arm_kp", "arm_kd"):
+            _check_range(o, name, getattr(self, name), 0.0, 1e5)
+        for name in ("w_angular_momentum", "w_com_xy_double", "w_com_xy_single", "w_com_z",
+                     "w_base_orientation", "w_stance", "w_swing_ankle", "w_swing_foot_orientation",
+                     "w_posture", "w_arm_hold"):
+            _check_range(o, name, getattr(self, name), 0.0, 1e6)
+        _check_range(o, "reg_vdot", self.reg_vdot, 1e-9, 1.0)
+        _check_range(o, "reg_force", self.reg_force, 1e-9, 1.0)
+        _check_range(o, "mu", self.mu, 0.01, 5.0)
+        _check_range(o, "fz_min", self.fz_min, 0.0, 1e3)
+        _check_range(o, "fz_max", self.fz_max, 0.0, 1e4)
+        if self.fz_min > self.fz_max:
+            raise ValueError(f"{o}.fz_min={self.fz_min} must not exceed fz_max={self.fz_max}")
+        if self.motor_peak is not None:
+            _check_range(o, "motor_peak", self.motor_peak, 0.0, 1e3)
+        if self.solver not in SOLVERS:
+            raise ValueError(f"{o}.solver={self.solver!r} is not one of {SOLVERS}")
+        _check_range(o, "solver_eps", self.solver_eps, 1e-12, 1e-1)
+        _check_range(o, "solver_max_iter", self.solver_max_iter, 1, 1e6)
+        _check_range(o, "timing_window", self.timing_window, 1, 1e8)
+
+    def to_dict(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+
+@dataclass
+class JointFeedbackConfig:
+    """Optional joint PD added to the QP torques, around a desired posture integrated from the QP's
+    accelerations: qdot_des <- qdot_des + vdot dt, q_des <- q_des + qdot_des dt, each pulled back to
+    the measurement by ``leak`` per tick so that it cannot drift away (0 = pure integration,
+    1 = measured state every tick). kp in N m/rad, kd in N m s/rad; zero gains turn it off."""
+
+    kp: float = 0.0
+    kd: float = 0.0
+    leak: float = 0.05
+    dt: float = 0.001
+
+    def __post_init__(self):
+        o = "JointFeedbackConfig"
+        _check_range(o, "kp", self.kp, 0.0, 100.0)
+        _check_range(o, "kd", self.kd, 0.0, 10.0)
+        _check_range(o, "leak", self.leak, 0.0, 1.0)
+        _check_range(o, "dt", self.dt, 1e-5, 0.1)
+
+
+@dataclass
+class BalanceConfig:
+    """BalanceController settings: CoM xy over the support centre (plus ``com_offset_xy``, m), CoM
+    height held at its value on reset (or ``com_height`` m above the mean contact height), base
+    level with the yaw of reset."""
+
+    wbc: WBCConfig = field(default_factory=WBCConfig)
+    feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
+    com_offset_xy: tuple = (0.0, 0.0)
+    com_height: float | None = None
+
+    def __post_init__(self):
+        _check_len("BalanceConfig", "com_offset_xy", self.com_offset_xy, 2)
+        _check_range("BalanceConfig", "com_offset_xy", self.com_offset_xy, -0.1, 0.1)
+        if self.com_height is not None:
+            _check_range("BalanceConfig", "com_height", self.com_height, 0.1, 0.6)

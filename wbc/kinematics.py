@@ -1,0 +1,120 @@
+"""One Pinocchio evaluation per tick, shared by every task and constraint of the whole-body QP.
+
+Conventions (Pinocchio free flyer): v = [v_base (body frame), omega_base (body frame), qdot (pin
+order)], vdot its time derivative. Point and frame quantities are in the world-aligned frame at the
+point (LOCAL_WORLD_ALIGNED) unless said otherwise. "Drift" is Jdot v, the task acceleration at
+vdot = 0, i.e. the classical acceleration of a point (or d/dt(A_g v) for the momentum) along the
+motion q(t) = q (+) v t with constant v.
+
+The contact points of the QP sit 5 mm (the sphere radius) below the toe/heel sphere centres, along
+the foot's own -z axis: a body-fixed point that coincides with the ground contact when the foot is
+flat. They are added as frames to a private copy of the model, so the shared model stays untouched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models import bruce_data as bd
+
+CONTACT_FRAME_SUFFIX = "_contact"
+ANKLE_FRAMES = {"l": "ankle_l", "r": "ankle_r"}
+SOLE_FRAMES = {"l": "sole_l", "r": "sole_r"}
+
+
+class WBCKinematics:
+    """Pinocchio model copy (with contact frames) and data, updated once per tick by :meth:`update`."""
+
+    def __init__(self, robot, contact_radius: float = bd.CONTACT_SPHERE_RADIUS):
+        pin = robot.pin
+        self.pin = pin
+        self.robot = robot
+        self.model = pin.Model(robot.model)
+        self.contact_frames = []
+        for name in bd.CONTACT_POINTS:
+            if not self.model.existFrame(name):
+                raise KeyError(f"the Pinocchio model has no contact frame {name!r}")
+            fid = self.model.getFrameId(name)
+            parent = self.model.frames[fid]
+            below = pin.SE3(np.eye(3), np.array([0.0, 0.0, -contact_radius]))
+            frame = pin.Frame(name + CONTACT_FRAME_SUFFIX, parent.parentJoint, fid,
+                              parent.placement * below, pin.FrameType.OP_FRAME)
+            self.contact_frames.append(self.model.addFrame(frame, False))
+        self.data = self.model.createData()
+        self.nv = self.model.nv
+        self.nq = self.model.nq
+        self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
+        self.v_index = np.asarray(robot.v_index)
+        self.q_index = np.asarray(robot.q_index)
+        self._frame_ids = {}
+        self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        self._local = pin.ReferenceFrame.LOCAL
+        self._zero_a = np.zeros(self.nv)
+        self.q = pin.neutral(self.model)
+        self.v = np.zeros(self.nv)
+        self.M = np.zeros((self.nv, self.nv))
+        self.h = np.zeros(self.nv)
+        self.Ag = np.zeros((6, self.nv))
+        self.dAg_v = np.zeros(6)
+        self.hg = np.zeros(6)
+        self.com = np.zeros(3)
+        self.vcom = np.zeros(3)
+        self.Jc = np.zeros((3 * len(bd.CONTACT_POINTS), self.nv))
+        self.contact_drift = np.zeros(3 * len(bd.CONTACT_POINTS))
+        self.contact_pos = np.zeros((len(bd.CONTACT_POINTS), 3))
+
+    def frame_id(self, name: str) -> int:
+        fid = self._frame_ids.get(name)
+        if fid is None:
+            if not self.model.existFrame(name):
+                raise KeyError(f"the Pinocchio model has no frame {name!r}")
+            fid = self._frame_ids[name] = self.model.getFrameId(name)
+        return fid
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Dynamics, centroidal map, Jacobians and zero-acceleration kinematics at (q, v)."""
+        pin, model, data = self.pin, self.model, self.data
+        self.q = q
+        self.v = v
+        pin.computeAllTerms(model, data, q, v)
+        m = data.M
+        # Pinocchio fills only the upper triangle of M
+        self.M[:] = np.triu(m) + np.triu(m, 1).T
+        self.h[:] = data.nle
+        pin.computeCentroidalMapTimeVariation(model, data, q, v)
+        self.Ag[:] = data.Ag
+        self.dAg_v[:] = data.dAg @ v
+        self.hg[:] = data.hg.vector
+        # accelerations at vdot = 0 give every drift term
+        pin.forwardKinematics(model, data, q, v, self._zero_a)
+        pin.updateFramePlacements(model, data)
+        self.com[:] = data.com[0]
+        self.vcom[:] = data.vcom[0]
+        for k, fid in enumerate(self.contact_frames):
+            rows = slice(3 * k, 3 * k + 3)
+            self.Jc[rows] = pin.getFrameJacobian(model, data, fid, self._lwa)[:3]
+            self.contact_drift[rows] = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear
+            self.contact_pos[k] = data.oMf[fid].translation
+
+    # frame helpers, valid after update()
+    def frame_placement(self, name: str):
+        return self.data.oMf[self.frame_id(name)]
+
+    def frame_jacobian(self, name: str, local: bool = False) -> np.ndarray:
+        """6 x nv frame Jacobian, linear rows first (LOCAL_WORLD_ALIGNED, or LOCAL if asked)."""
+        rf = self._local if local else self._lwa
+        return self.pin.getFrameJacobian(self.model, self.data, self.frame_id(name), rf)
+
+    def frame_linear_drift(self, name: str) -> np.ndarray:
+        """Classical linear acceleration of the frame origin at vdot = 0 (world axes), m/s^2."""
+        return self.pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id(name),
+                                                      self._lwa).linear
+
+    def frame_angular_drift(self, name: str, local: bool = False) -> np.ndarray:
+        """Angular acceleration of the frame at vdot = 0 (world or frame axes), rad/s^2."""
+        rf = self._local if local else self._lwa
+        return self.pin.getFrameAcceleration(self.model, self.data, self.frame_id(name), rf).angular
+
+    def base_rotation(self) -> np.ndarray:
+        """World-from-base rotation."""
+        return self.data.oMi[1].rotation
