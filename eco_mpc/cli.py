@@ -82,10 +82,14 @@ def cmd_walk(args) -> int:
         from eco_mpc.viz import LiveViewer
 
         viewer = LiveViewer()
-    result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
-                            sim_config=sim, actuator_config=actuator, commands=commands,
-                            window_start_s=min(args.window_start, args.duration / 2),
-                            on_step=viewer.on_step if viewer else None)
+    try:
+        result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
+                                sim_config=sim, actuator_config=actuator, commands=commands,
+                                window_start_s=min(args.window_start, args.duration / 2),
+                                on_step=viewer.on_step if viewer else None)
+    finally:
+        if viewer is not None:
+            viewer.close()
     result.summary["command"] = {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate}
     if args.out:
         result.save(args.out)
@@ -128,11 +132,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(p, 10.0)
     p.set_defaults(func=cmd_walk)
 
+    from eco_mpc.viz.cli import add_view_parser
+
+    add_view_parser(sub)
+
     p = sub.add_parser("policy", help="inspect learned policies")
     psub = p.add_subparsers(dest="policy_command", required=True)
     pi = psub.add_parser("info", help="format, layer sizes, observation spec and action size")
     pi.add_argument("path")
     pi.set_defaults(func=cmd_policy_info)
+
+    from eco_mpc.bench.cli import add_bench_commands
+
+    add_bench_commands(sub)
     return parser
 
 

@@ -36,9 +36,10 @@ def make_controller(spec: str, **options):
         cfg = options.get("stand_config") or StandConfig()
         return JointPDController(bd.POSES[cfg.pose], kp=cfg.kp, kd=cfg.kd)
     if spec == "mpc":
-        from eco_mpc.mpc_walker import MPCWalker
+        from eco_mpc.config import build
+        from eco_mpc.walker import MPCWalker, WalkerConfig
 
-        return MPCWalker(**options)
+        return MPCWalker(build(WalkerConfig, options, "controller"))
     if spec.startswith("policy:") or spec == "policy":
         path = spec.split(":", 1)[1] if ":" in spec else options.pop("policy_path", None)
         if not path:

@@ -149,7 +149,7 @@ class OsqpBackend(QPBackend):
 
     def solve(self, f, A, lower, upper):
         self._prob.update(q=f, l=lower, u=upper, Ax=A[self._rows, self._cols])
-        res = self._prob.solve()
+        res = self._prob.solve(raise_error=False)
         ok = res.info.status_val == self._osqp.SolverStatus.OSQP_SOLVED
         return (np.array(res.x), True) if ok else (None, False)
 
@@ -176,8 +176,10 @@ class QpsolversBackend(QPBackend):
         G = np.vstack((A[ne:], -A[ne:]))
         h = np.concatenate((upper[ne:], -lower[ne:]))
         kwargs = {}
-        if self.solver in ("osqp",):
+        if self.solver == "osqp":
             kwargs = dict(eps_abs=1e-7, eps_rel=1e-7, polishing=True, max_iter=20000)
+        elif self.solver == "proxqp":
+            kwargs = dict(eps_abs=1e-9, eps_rel=0.0)
         try:
             x = self._qps.solve_qp(self._H, f, G, h, A[:ne], lower[:ne], solver=self.solver, **kwargs)
         except Exception:  # back ends raise their own error types on failure

@@ -11,7 +11,12 @@ left to the interface's own PD (Kp 5, Kd 1 at the nominal arm pose), which is wh
 
 Torque limit: ``torque_mode='clamp'`` is the ECO training setting (|tau_j| <= 8.5 N m on every leg
 joint), ``'envelope'`` the motor envelope of the real transmission. The limit is applied by the
-actuator interface, so the bench must build its actuator with :meth:`PolicyController.actuator_config`.
+actuator interface, so the bench must build its actuator with :meth:`PolicyController.actuator_config`
+(``eco_mpc.runner.run_controller`` does so when it is given no actuator_config; an explicit one wins).
+
+Clock: the observation's gait clock runs on the simulated time since :meth:`reset`, so the first
+policy step sees t = 0 and the k-th sees t = k * decimation * dt, as in training, where the phase
+is the episode time at which the observation is taken.
 
 A non-finite action never reaches the actuators: the controller keeps the last finite target (and the
 last finite previous-action observation), counts the event in ``stats()['nonfinite_actions']`` and
@@ -21,7 +26,7 @@ carries on.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -64,10 +69,13 @@ class PolicyControllerConfig:
                                  f"{sorted(bd.POSES)}")
             self.default_pose = tuple(bd.POSES[self.default_pose].tolist())
         self.default_pose = tuple(float(v) for v in self.default_pose)
+        if not np.all(np.isfinite(self.default_pose)):
+            raise ValueError(f"PolicyControllerConfig.default_pose must be finite, got {self.default_pose}")
         if not (0.0 < self.action_scale <= 10.0):
             raise ValueError(f"PolicyControllerConfig.action_scale={self.action_scale} is outside (0, 10]")
         if len(self.default_pose) != N:
-            raise ValueError(f"PolicyControllerConfig.default_pose needs {N} joint values, got {len(self.default_pose)}")
+            raise ValueError(f"PolicyControllerConfig.default_pose needs {N} joint values, "
+                             f"got {len(self.default_pose)}")
         for name in ("kp", "kd"):
             g = np.asarray(getattr(self, name), dtype=float).reshape(-1)
             if g.size not in (5, N_LEG):
@@ -75,7 +83,8 @@ class PolicyControllerConfig:
             if not np.all(np.isfinite(g)) or np.any(g < 0) or np.any(g > 1e3):
                 raise ValueError(f"PolicyControllerConfig.{name} must lie in [0, 1000], got {g.tolist()}")
         if self.torque_mode not in TORQUE_MODES:
-            raise ValueError(f"PolicyControllerConfig.torque_mode must be one of {TORQUE_MODES}, got {self.torque_mode!r}")
+            raise ValueError(f"PolicyControllerConfig.torque_mode must be one of {TORQUE_MODES}, "
+                             f"got {self.torque_mode!r}")
         if not (0.0 < self.clamp_nm <= 100.0):
             raise ValueError(f"PolicyControllerConfig.clamp_nm={self.clamp_nm} is outside (0, 100]")
         if not (0.0 < self.action_clip <= 1e3):

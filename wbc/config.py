@@ -139,13 +139,30 @@ class JointFeedbackConfig:
         _check_range(o, "dt", self.dt, 1e-5, 0.1)
 
 
+def standing_wbc_config(**overrides) -> WBCConfig:
+    """The QP profile of standing push recovery (project choice, tuned in the MuJoCo bench).
+
+    A forward push on the pelvis acts above the CoM, so it both moves the DCM (about 4 cm per N s,
+    the whole forward margin of the foot) and pitches the body. With the reference's stiff base
+    orientation and angular momentum damping the QP spends the CoP budget on cancelling that pitch
+    and the DCM leaves the support. This profile lets the body pitch (hip strategy): base
+    orientation Kp 300 / Kd 35 at weight 0.3, angular momentum damping at weight 0.05, a stiffer CoM
+    (Kp 100, Kd 20) and heels allowed to unload completely (fz_min 0).
+    """
+    values = dict(w_angular_momentum=0.05, w_base_orientation=0.3, base_kp=(300.0, 300.0, 200.0),
+                  base_kd=(35.0, 35.0, 20.0), com_kp=(100.0, 100.0, 100.0), com_kd=(20.0, 20.0, 20.0),
+                  fz_min=0.0)
+    values.update(overrides)
+    return WBCConfig(**values)
+
+
 @dataclass
 class BalanceConfig:
     """BalanceController settings: CoM xy over the support centre (plus ``com_offset_xy``, m), CoM
     height held at its value on reset (or ``com_height`` m above the mean contact height), base
-    level with the yaw of reset."""
+    level with the yaw of reset. The QP profile defaults to :func:`standing_wbc_config`."""
 
-    wbc: WBCConfig = field(default_factory=WBCConfig)
+    wbc: WBCConfig = field(default_factory=standing_wbc_config)
     feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
     com_offset_xy: tuple = (0.0, 0.0)
     com_height: float | None = None

@@ -25,7 +25,7 @@ from rl_bridge.constraints.checks import broadcast
 
 def ipo_barrier_coefficient(j: float, d: float, kappa: float, max_coef: float) -> float:
     """Log-barrier penalty coefficient ``kappa / (d - J)``, capped; the cap when ``J >= d``."""
-    return max_coef if j >= d else min(max_coef, kappa / (d - j))
+    return 0.0 if j >= d else min(max_coef, kappa / (d - j))
 
 
 def ipo_eco_coefficient(j: float, d: float, kappa: float, max_coef: float) -> float:

@@ -13,8 +13,7 @@ they under-estimate sums, so the first multiplier steps err on the lenient side.
 
 from __future__ import annotations
 
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import torch
 
@@ -97,25 +96,25 @@ def normalize_cost_advantages(adv: torch.Tensor, mode: str, eps: float = 1e-8) -
     return centred.reshape(adv.shape)
 
 
-@dataclass
 class EpisodeCostTracker:
-    """Per-env running cost sums and a window of completed-episode values for ``J_C``."""
+    """Per-env running cost sums and a ring buffer of the last ``window`` completed episodes.
 
-    num_envs: int
-    num_costs: int
-    gamma_c: float = 0.999
-    window: int = 100
-    device: str | torch.device = "cpu"
-    _sum: torch.Tensor = field(init=False, repr=False)
-    _discounted: torch.Tensor = field(init=False, repr=False)
-    _discount_now: torch.Tensor = field(init=False, repr=False)
-    _length: torch.Tensor = field(init=False, repr=False)
+    Args:
+        num_envs, num_costs: batch size and number of cost columns.
+        gamma_c: discount of the ``discounted`` estimate, in [0, 1].
+        window: completed episodes averaged in :meth:`estimate`, >= 1.
+    """
 
-    def __post_init__(self):
-        if self.num_envs < 1 or self.num_costs < 0:
+    def __init__(self, num_envs: int, num_costs: int, gamma_c: float = 0.999, window: int = 100,
+                 device: str | torch.device = "cpu"):
+        if num_envs < 1 or num_costs < 0:
             raise ValueError(f"EpisodeCostTracker needs num_envs >= 1 and num_costs >= 0, got "
-                             f"{self.num_envs}, {self.num_costs}")
-        check_range("EpisodeCostTracker.gamma_c", self.gamma_c, 0.0, 1.0)
+                             f"{num_envs}, {num_costs}")
+        check_range("EpisodeCostTracker.gamma_c", gamma_c, 0.0, 1.0)
+        if window < 1:
+            raise ValueError(f"EpisodeCostTracker.window must be >= 1, got {window}")
+        self.num_envs, self.num_costs, self.gamma_c, self.window = num_envs, num_costs, gamma_c, window
+        self.device = torch.device(device)
         self.reset()
 
     def reset(self) -> None:
@@ -124,7 +123,10 @@ class EpisodeCostTracker:
         self._discounted = torch.zeros(n, m, device=self.device)
         self._discount_now = torch.ones(n, 1, device=self.device)
         self._length = torch.zeros(n, 1, device=self.device)
-        self.completed = {mode: deque(maxlen=self.window) for mode in COST_ESTIMATES}
+        # one row of completed-episode values per estimate mode, in COST_ESTIMATES order
+        self._completed = torch.zeros(len(COST_ESTIMATES), self.window, m, device=self.device)
+        self._next = 0
+        self._filled = 0
 
     def step(self, costs: torch.Tensor, dones: torch.Tensor) -> None:
         """Accumulate one step of ``costs`` ``(N, m)``; close the episodes flagged in ``dones``."""
@@ -134,25 +136,36 @@ class EpisodeCostTracker:
         self._discount_now *= self.gamma_c
         self._length += 1
         ended = dones.reshape(-1).bool().nonzero().flatten()
-        for i in ended.tolist():
-            self.completed["episodic_sum"].append(self._sum[i].clone())
-            self.completed["per_step"].append(self._sum[i] / self._length[i])
-            self.completed["discounted"].append(self._discounted[i].clone())
-        if ended.numel():
-            self._sum[ended] = 0.0
-            self._discounted[ended] = 0.0
-            self._discount_now[ended] = 1.0
-            self._length[ended] = 0.0
+        k = int(ended.numel())
+        if k == 0:
+            return
+        values = torch.stack([self._sum[ended], self._sum[ended] / self._length[ended],
+                              self._discounted[ended]])
+        if k > self.window:
+            values, k = values[:, -self.window:], self.window
+        rows = (self._next + torch.arange(k, device=self.device)) % self.window
+        self._completed[:, rows] = values
+        self._next = (self._next + k) % self.window
+        self._filled = min(self.window, self._filled + k)
+        self._sum[ended] = 0.0
+        self._discounted[ended] = 0.0
+        self._discount_now[ended] = 1.0
+        self._length[ended] = 0.0
 
     def num_completed(self) -> int:
-        return len(self.completed["episodic_sum"])
+        """Completed episodes held (at most ``window``)."""
+        return self._filled
+
+    def completed(self, mode: str) -> torch.Tensor:
+        """The held completed-episode values ``(num_completed, m)`` for ``mode`` (ring order)."""
+        check_choice("cost estimate", mode, COST_ESTIMATES)
+        return self._completed[COST_ESTIMATES.index(mode), :self._filled]
 
     def estimate(self, mode: str) -> torch.Tensor:
         """``J_C`` per cost, shape ``(m,)``, by ``mode`` (see the module docstring)."""
-        check_choice("cost estimate", mode, COST_ESTIMATES)
-        done = self.completed[mode]
-        if done:
-            return torch.stack(list(done)).mean(0)
+        done = self.completed(mode)
+        if self._filled:
+            return done.mean(0)
         if mode == "episodic_sum":
             return self._sum.mean(0)
         if mode == "discounted":
@@ -162,16 +175,16 @@ class EpisodeCostTracker:
     def state_dict(self) -> dict:
         return {"sum": self._sum.clone(), "discounted": self._discounted.clone(),
                 "discount_now": self._discount_now.clone(), "length": self._length.clone(),
-                "completed": {k: [v.clone() for v in d] for k, d in self.completed.items()}}
+                "completed": self._completed.clone(), "next": self._next, "filled": self._filled}
 
     def load_state_dict(self, state: dict) -> None:
-        if state["sum"].shape != self._sum.shape:
-            raise ValueError(f"cost tracker state is for shape {tuple(state['sum'].shape)}, "
-                             f"this tracker has {tuple(self._sum.shape)}")
+        if state["sum"].shape != self._sum.shape or state["completed"].shape != self._completed.shape:
+            raise ValueError(f"cost tracker state is for {tuple(state['sum'].shape)} envs x costs and "
+                             f"window {state['completed'].shape[1]}; this tracker has "
+                             f"{tuple(self._sum.shape)} and window {self.window}")
         self._sum.copy_(state["sum"])
         self._discounted.copy_(state["discounted"])
         self._discount_now.copy_(state["discount_now"])
         self._length.copy_(state["length"])
-        for k, values in state["completed"].items():
-            self.completed[k] = deque((v.to(self._sum) for v in values), maxlen=self.window)
-
+        self._completed.copy_(state["completed"])
+        self._next, self._filled = int(state["next"]), int(state["filled"])

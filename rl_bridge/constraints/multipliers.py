@@ -92,6 +92,17 @@ class LagrangeMultiplier:
     def value(self) -> float:
         return self._value
 
+    @value.setter
+    def value(self, new: float) -> None:
+        """Set lambda (warm start); negative values are rejected, not projected."""
+        if not new >= 0.0:
+            raise ValueError(f"a Lagrange multiplier must be >= 0, got {new!r}")
+        self._value = self._project(float(new))
+        self._on_set()
+
+    def _on_set(self) -> None:
+        """Keep subclass state consistent with an externally set lambda."""
+
     def _project(self, x: float) -> float:
         x = max(0.0, x)
         return x if self.config.max_value is None else min(x, self.config.max_value)
@@ -118,6 +129,10 @@ class AdamMultiplier(LagrangeMultiplier):
         self._param = torch.nn.Parameter(torch.tensor(float(config.init), dtype=torch.float64))
         self._optim = torch.optim.Adam([self._param], lr=config.lr, betas=tuple(config.adam_betas),
                                        eps=config.adam_eps)
+
+    def _on_set(self) -> None:
+        with torch.no_grad():
+            self._param.fill_(self._value)
 
     def update(self, j_c: float, limit: float) -> float:
         self._optim.zero_grad()
@@ -161,6 +176,10 @@ class PIDMultiplier(LagrangeMultiplier):
         self.j_smoothed = 0.0
         # j_history[0] is the smoothed J_C from `delay` updates ago (0 before any history exists).
         self.j_history: deque[float] = deque([0.0], maxlen=config.pid_delay)
+
+    def _on_set(self) -> None:
+        # lambda = K_P P + I + K_D D: put the whole value in the integral and clear the other terms
+        self.integral, self.p_smoothed = self._value, 0.0
 
     def update(self, j_c: float, limit: float) -> float:
         c = self.config

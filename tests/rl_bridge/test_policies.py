@@ -61,6 +61,7 @@ def test_empirical_normalizer_is_applied(tmp_path):
     np.testing.assert_allclose(p(x.numpy()), ref, atol=1e-5)
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_detect_format(tmp_path):
     eco_checkpoint(tmp_path / "a.pt")
     assert detect_format(tmp_path / "a.pt") == "checkpoint"
@@ -136,3 +137,27 @@ def test_policy_info(tmp_path):
     info = policy_info(tmp_path / "lg2.pt")
     assert info["obs_spec"] is None and not info["action_ok"]
     assert info["obs_spec_candidates"] == [{"name": "legged_gym", "frame_size": 42, "history": 2}]
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_scripted_actor_as_legged_gym_exports_it(tmp_path):
+    ac = eco_checkpoint(tmp_path / "m.pt")
+    torch.jit.script(ac.actor).save(str(tmp_path / "policy_1.pt"))
+    p = load_policy(tmp_path / "policy_1.pt", obs_spec="eco")
+    assert p.format == "torchscript" and p.layer_sizes == [600, 512, 256, 128, 10]
+    obs = np.random.default_rng(2).normal(0, 2, (3, 600))
+    np.testing.assert_allclose(p(obs), load_policy(tmp_path / "m.pt")(obs), atol=1e-5)
+
+
+def test_onnx_with_a_fixed_batch_of_one(tmp_path):
+    import onnx
+
+    eco_checkpoint(tmp_path / "m.pt")
+    export_onnx(tmp_path / "m.pt", tmp_path / "m.onnx")
+    model = onnx.load(str(tmp_path / "m.onnx"))
+    for v in (model.graph.input[0], model.graph.output[0]):
+        v.type.tensor_type.shape.dim[0].dim_value = 1
+    onnx.save(model, str(tmp_path / "fixed.onnx"))
+    p = load_policy(tmp_path / "fixed.onnx")
+    obs = np.random.default_rng(4).normal(0, 2, (5, 600))
+    np.testing.assert_allclose(p(obs), load_policy(tmp_path / "m.pt")(obs), atol=1e-5)

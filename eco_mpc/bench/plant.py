@@ -1,0 +1,35 @@
+"""Typed plant configs and model facts from a sweep's plain-dict setup (built inside each worker)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from eco_mpc.bench.cases import BenchSetup
+
+
+def configs(setup: BenchSetup):
+    """(SimConfig, ActuatorConfig or None) from the setup's 'sim' and 'actuator' sections."""
+    from eco_mpc.actuator import ActuatorConfig
+    from eco_mpc.config import build
+    from eco_mpc.simulator import SimConfig
+
+    sim = build(SimConfig, setup.sim, "sim")
+    actuator = build(ActuatorConfig, setup.actuator, "actuator") if setup.actuator is not None else None
+    return sim, actuator
+
+
+@lru_cache(maxsize=8)
+def _mass(model_path: str | None) -> float:
+    import numpy as np
+
+    from models.loaders import load_mujoco
+
+    return float(np.sum(load_mujoco(model_path).body_mass))
+
+
+def model_mass_kg(setup: BenchSetup) -> float | None:
+    """Total mass (kg) of the model the setup names; None if it cannot be loaded (the row says why)."""
+    try:
+        return _mass((setup.sim or {}).get("model_path"))
+    except Exception:  # noqa: BLE001 - a failed row must still be written
+        return None

@@ -1,0 +1,113 @@
+"""Live meshcat view of a running simulation: robot, contact forces, push arrow, CoM and DCM.
+
+``LiveViewer.on_step(state)`` is meant to be called after every physics step; it redraws at most
+``fps`` times per wall-clock second and returns at once otherwise. The DCM uses the CoM velocity
+differenced between two drawn frames (simulated time), xi = c_xy + c_dot_xy / omega.
+"""
+
+from __future__ import annotations
+
+import atexit
+import time
+
+import numpy as np
+
+from eco_mpc.state import RobotState
+from eco_mpc.viz import overlays as ov
+from eco_mpc.viz.scene import RobotScene
+from eco_mpc.viz.server import MeshcatServer
+from eco_mpc.viz.track import ViewConfig
+
+
+class LiveViewer:
+    """Streams RobotStates to a loopback meshcat server it owns.
+
+    port: web port (None: first free from 7000). fps: redraw rate cap (Hz, in [1, 120]). pushes: the
+    run's simulator.Push list, drawn as an arrow while each acts (``on_step`` may also be given the push
+    force directly). The server stops at ``close()``, at interpreter exit, or when this process dies.
+    """
+
+    def __init__(self, port: int | None = None, fps: float = 30.0, pushes=None, force_scale: float = 0.005,
+                 push_scale: float = 0.01, server: MeshcatServer | None = None, quiet: bool = False):
+        self.config = ViewConfig(fps=fps, force_scale=force_scale, push_scale=push_scale)
+        self.pushes = list(pushes or [])
+        self._own_server = server is None
+        self.server = server or MeshcatServer(port).start()
+        self.vis = self.server.visualizer()
+        self.scene = RobotScene()
+        self.frames_drawn = 0
+        self._last_wall = -np.inf
+        self._last_com: tuple[float, np.ndarray] | None = None
+        self._closed = False
+        self._draw_static()
+        if not quiet:
+            print(f"eco-mpc: live view at {self.server.web_url}")
+        atexit.register(self.close)
+
+    @property
+    def url(self) -> str:
+        return self.server.web_url
+
+    def _draw_static(self) -> None:
+        vis = self.vis
+        self.scene.add_to(vis)
+        for path in ov.CONTACT_ARROWS:
+            ov.add_arrow(vis, path, ov.CONTACT_COLOUR)
+        ov.add_arrow(vis, ov.PUSH_ARROW, ov.PUSH_COLOUR, radius=0.007)
+        ov.add_markers(vis)
+        ov.setup_camera(vis)
+
+    def push_force(self, t: float) -> np.ndarray:
+        f = np.zeros(3)
+        for p in self.pushes:
+            if p.active(t):
+                f += p.force
+        return f
+
+    def on_step(self, state: RobotState, push_force=None) -> bool:
+        """Redraw if 1/fps wall seconds have passed since the last drawing; True when it drew."""
+        if self._closed:
+            return False
+        now = time.perf_counter()
+        if now - self._last_wall < 1.0 / self.config.fps:
+            return False
+        self._last_wall = now
+        self.draw(state, self.push_force(state.t) if push_force is None else np.asarray(push_force, float))
+        return True
+
+    def draw(self, state: RobotState, push_force: np.ndarray) -> None:
+        """Draw one state now (no throttling)."""
+        kin, vis, cfg = self.scene.kin, self.vis, self.config
+        kin.set_frame(state.base_pos, state.base_quat, state.q)
+        self.scene.show(vis)
+        points = kin.contact_points()
+        for i, path in enumerate(ov.CONTACT_ARROWS):
+            f = state.contact_force[i] if state.contact[i] else np.zeros(3)
+            vis[path].set_transform(ov.arrow_pose(points[i], f, cfg.force_scale).matrix())
+        tip = state.base_pos - push_force * cfg.push_scale
+        vis[ov.PUSH_ARROW].set_transform(ov.arrow_pose(tip, push_force, cfg.push_scale).matrix())
+        com = kin.com()
+        dcm = com[:2].copy()
+        if self._last_com is not None and state.t > self._last_com[0]:
+            dcm += (com[:2] - self._last_com[1][:2]) / (state.t - self._last_com[0]) / cfg.omega
+        self._last_com = (state.t, com)
+        vis[ov.COM_PATH].set_transform(ov.point_pose(com).matrix())
+        vis[ov.COM_GROUND_PATH].set_transform(ov.point_pose((com[0], com[1], 0.001)).matrix())
+        vis[ov.DCM_PATH].set_transform(ov.point_pose((dcm[0], dcm[1], com[2])).matrix())
+        vis[ov.DCM_GROUND_PATH].set_transform(ov.point_pose((dcm[0], dcm[1], 0.0012)).matrix())
+        vis[ov.CAMERA_RIG].set_transform(ov.camera_rig_pose(state.base_pos[:2]).matrix())
+        self.frames_drawn += 1
+
+    def close(self) -> None:
+        """Stop the server (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._own_server:
+            self.server.stop()
+
+    def __enter__(self) -> "LiveViewer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

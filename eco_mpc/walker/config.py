@@ -1,0 +1,77 @@
+"""Settings of the MPC walker (planner, swing, QP, state machine), typed and validated."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from planners.config import StepPlannerConfig
+from planners.swing import SwingConfig
+from wbc.config import JointFeedbackConfig, WBCConfig
+
+
+def _in(owner: str, name: str, value: float, lo: float, hi: float) -> None:
+    if not (lo <= value <= hi):
+        raise ValueError(f"{owner}.{name}={value} is outside [{lo}, {hi}]")
+
+
+@dataclass
+class WalkerConfig:
+    """State machine BALANCE -> SHIFT -> WALK -> (STOPPING) -> BALANCE.
+
+    com_height: CoM height above the stance sole held while walking and standing (m); the planner's
+        LIP uses the same height, so omega = sqrt(g / com_height).
+    shift_time: double-support weight shift onto the first stance foot before the first step (s).
+    dcm_filter: low-pass on the measured DCM per 1 kHz tick, xi <- a xi + (1 - a) xi_meas.
+    replan_period: ticks between planner solves (2 = 500 Hz).
+    command_filter: per-step blend of the velocity command, v <- (1 - a) v + a v_cmd.
+    touchdown_min_fraction: a swing foot contact ends the step only after this fraction of the
+        nominal step time (s / s), so that lift-off scuffs are not taken for touchdowns.
+    late_touchdown_s: the step is forced to end this long after its planned end if no contact came.
+    first_stance: 'r' (the left foot swings first) or 'l'.
+    speed_gain: step-to-step integral gain on the velocity error (per step, dimensionless): the
+        command handed to the planner is v_cmd + b with b <- b + speed_gain (v_cmd - v_step), v_step
+        the CoM's mean velocity over the last step in the heading frame. It removes the steady speed
+        error that the swing legs' mass and the QP's CoP choices cause in the LIP's step sizes.
+    speed_bias_max: bound on |b| per axis (m/s).
+    """
+
+    planner: StepPlannerConfig = field(default_factory=StepPlannerConfig)
+    swing: SwingConfig = field(default_factory=SwingConfig)
+    wbc: WBCConfig = field(default_factory=WBCConfig)
+    feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
+    com_height: float = 0.365
+    shift_time: float = 0.5
+    dcm_filter: float = 0.9
+    replan_period: int = 2
+    command_filter: float = 0.5
+    touchdown_min_fraction: float = 0.5
+    late_touchdown_s: float = 0.08
+    first_stance: str = "r"
+    speed_gain: float = 0.3
+    speed_bias_max: float = 0.15
+    stand_com_offset_x: float = 0.0
+    posture: str = "vendor_stance"
+
+    def __post_init__(self):
+        o = "WalkerConfig"
+        _in(o, "com_height", self.com_height, 0.25, 0.42)
+        _in(o, "shift_time", self.shift_time, 0.05, 3.0)
+        _in(o, "dcm_filter", self.dcm_filter, 0.0, 0.99)
+        _in(o, "replan_period", self.replan_period, 1, 100)
+        _in(o, "command_filter", self.command_filter, 0.01, 1.0)
+        _in(o, "touchdown_min_fraction", self.touchdown_min_fraction, 0.0, 1.0)
+        _in(o, "late_touchdown_s", self.late_touchdown_s, 0.0, 0.5)
+        _in(o, "stand_com_offset_x", self.stand_com_offset_x, -0.05, 0.05)
+        _in(o, "speed_gain", self.speed_gain, 0.0, 1.0)
+        _in(o, "speed_bias_max", self.speed_bias_max, 0.0, 0.3)
+        if self.first_stance not in ("l", "r"):
+            raise ValueError(f"{o}.first_stance must be 'l' or 'r', got {self.first_stance!r}")
+        if abs(self.planner.z_com - self.com_height) > 1e-9:
+            # one height for the LIP and the QP; keep them equal
+            object.__setattr__(self, "planner", _with_z(self.planner, self.com_height))
+
+
+def _with_z(planner: StepPlannerConfig, z: float) -> StepPlannerConfig:
+    from dataclasses import replace
+
+    return replace(planner, z_com=z)

@@ -1,0 +1,308 @@
+"""The MPC walker: a BALANCE -> SHIFT -> WALK -> STOPPING state machine over the DCM step-timing
+planner (planners.DCMStepPlanner), quintic swing curves and the whole-body QP (wbc).
+
+Each 1 kHz tick it reads only the RobotState, estimates the CoM and the DCM xi = c + cdot / omega on
+the Pinocchio model, re-plans the next footholds and the current step's duration every
+``replan_period`` ticks, re-solves the swing curve toward the moving foothold, and asks the QP for
+torques. While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
+cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from eco_mpc.actuator import ActuatorCommand
+from eco_mpc.walk_checks import check_command
+from eco_mpc.walker.config import WalkerConfig
+from models import bruce_data as bd
+from models.pinocchio_robot import PinocchioRobot
+from planners.footstep_planner import DCMStepPlanner
+from planners.swing import QuinticSwing
+from wbc.controller import WholeBodyController
+from wbc.targets import SwingTarget, WBCTargets
+from wbc.timing import TickTimer
+
+BALANCE, SHIFT, WALK = "balance", "shift", "walk"
+_POINTS = {"l": slice(0, 2), "r": slice(2, 4)}
+
+
+def _other(side: str) -> str:
+    return "l" if side == "r" else "r"
+
+
+def _rot_z(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _min_jerk(u: float) -> tuple[float, float, float]:
+    """s(u), ds/du, d2s/du2 of 10u^3 - 15u^4 + 6u^5 on [0, 1]."""
+    u = min(max(u, 0.0), 1.0)
+    return (10 * u**3 - 15 * u**4 + 6 * u**5, 30 * u**2 - 60 * u**3 + 30 * u**4,
+            60 * u - 180 * u**2 + 120 * u**3)
+
+
+class MPCWalker:
+    """Model-based walking controller for BRUCE (controller protocol: reset, step, config, stats)."""
+
+    name = "mpc"
+    start_pose = "vendor_stance"
+
+    def __init__(self, config: WalkerConfig | None = None, urdf_path=None):
+        self.cfg = cfg = config or WalkerConfig()
+        self.robot = PinocchioRobot(urdf_path)
+        self.wbc = WholeBodyController(self.robot, cfg.wbc, cfg.feedback)
+        self.planner = DCMStepPlanner(cfg.planner)
+        self.swing_curve = QuinticSwing(cfg.swing)
+        self.omega = cfg.planner.omega
+        self.posture = bd.POSES[cfg.posture].copy()
+        self._ankle = {s: self.robot.frame_id(f"ankle_{s}") for s in "lr"}
+        self._sole = {s: self.robot.frame_id(f"sole_{s}") for s in "lr"}
+        self.command = np.zeros(3)
+        self.command_target = np.zeros(3)
+        self.walk_requested = False
+        self.stop_requested = False
+        self.tick_timer = TickTimer()
+        self.reset_counters()
+
+    # ---- protocol ---------------------------------------------------------------------------
+    def set_command(self, vx: float, vy: float = 0.0, yaw_rate: float = 0.0, stop: bool = False) -> None:
+        """Velocity command in the heading frame (m/s, m/s, rad/s); ``stop`` returns to standing."""
+        check_command(vx, vy, yaw_rate)
+        if stop:
+            self.stop_requested = True
+            self.command_target = np.zeros(3)
+        else:
+            self.stop_requested = False
+            self.walk_requested = True
+            self.command_target = np.array([vx, vy, yaw_rate], dtype=float)
+
+    def reset_counters(self) -> None:
+        self.steps = 0
+        self.forced_touchdowns = 0
+        self.planned_footsteps: list[dict] = []
+        self.actual_footsteps: list[dict] = []
+        self.mode_log: list[tuple[float, str]] = []
+
+    def reset(self, state) -> None:
+        self.reset_counters()
+        self.wbc.reset_stats()
+        self.planner.reset()
+        self.tick_timer.reset()
+        self.mode = BALANCE
+        self.mode_log.append((state.t, BALANCE))
+        self.command = np.zeros(3)
+        self.speed_bias = np.zeros(2)
+        self._tick = 0
+        q, v = self.robot.from_state(state)
+        self._estimate(q, v)
+        self.xi = self.dcm_meas.copy()
+        self.wbc.feedback.reset(state.q, state.qdot)
+        self._yaw_ref = float(np.mean([self.foot_yaw["l"], self.foot_yaw["r"]]))
+        self.plan = None
+
+    def config(self) -> dict:
+        from eco_mpc.provenance import to_jsonable
+
+        return {"type": "mpc_walker", **to_jsonable(self.cfg)}
+
+    def stats(self) -> dict:
+        w = self.wbc.stats()
+        def ms(d: dict) -> dict:
+            return {k.replace("_us", ""): (v * 1e-3 if k.endswith("_us") and v is not None else v)
+                    for k, v in d.items()}
+
+        return {"steps": self.steps, "qp_failures": w["qp_failures"], "wbc_solver": w["solver"],
+                "wbc_tick_ms": ms(w["step_time"]), "qp_solve_ms": ms(w["solve_time"]),
+                "controller_tick_ms": ms(self.tick_timer.summary()),
+                "planner_failures": self.planner.stats.n_failures, "forced_touchdowns": self.forced_touchdowns,
+                "speed_bias_mps": self.speed_bias.tolist()}
+
+    # ---- estimation -------------------------------------------------------------------------
+    def _estimate(self, q: np.ndarray, v: np.ndarray) -> None:
+        pin, model, data = self.robot.pin, self.robot.model, self.robot.data
+        pin.centerOfMass(model, data, q, v)
+        pin.framesForwardKinematics(model, data, q)
+        self.com = data.com[0].copy()
+        self.vcom = data.vcom[0].copy()
+        self.ankle = {s: data.oMf[self._ankle[s]].translation.copy() for s in "lr"}
+        self.foot_yaw = {}
+        for s in "lr":
+            r = data.oMf[self._sole[s]].rotation
+            self.foot_yaw[s] = math.atan2(r[1, 0], r[0, 0])
+        self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
+
+    # ---- one tick ---------------------------------------------------------------------------
+    def step(self, state, t: float) -> ActuatorCommand:
+        t0 = time.perf_counter()
+        q, v = self.robot.from_state(state)
+        self._estimate(q, v)
+        a = self.cfg.dcm_filter
+        self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
+        if self.mode == BALANCE:
+            targets = self._balance(state, t)
+        elif self.mode == SHIFT:
+            targets = self._shift(state, t)
+        else:
+            targets = self._walk(state, t)
+        sol = self.wbc.solve(q, v, targets)
+        cmd = self.wbc.command(sol, state)
+        self._tick += 1
+        self.tick_timer.record(time.perf_counter() - t0)
+        return cmd
+
+    def _set_mode(self, mode: str, t: float) -> None:
+        self.mode = mode
+        self.mode_log.append((t, mode))
+
+    def _ground_z(self) -> float:
+        return float(min(self.ankle["l"][2], self.ankle["r"][2]) - bd.SOLE_DEPTH)
+
+    def _base_rot(self, yaw: float) -> np.ndarray:
+        return _rot_z(yaw)
+
+    def _double_stance_targets(self, com_xy, com_vel_xy, com_acc_xy) -> WBCTargets:
+        z = self._ground_z() + self.cfg.com_height
+        return WBCTargets(
+            contact=np.ones(4, dtype=bool),
+            com=np.array([com_xy[0], com_xy[1], z]),
+            com_vel=np.array([com_vel_xy[0], com_vel_xy[1], 0.0]),
+            com_acc=np.array([com_acc_xy[0], com_acc_xy[1], 0.0]),
+            base_rot=self._base_rot(self._yaw_ref), posture=self.posture)
+
+    def _balance(self, state, t: float) -> WBCTargets:
+        mid = 0.5 * (self.ankle["l"][:2] + self.ankle["r"][:2])
+        mid = mid + _rot_z(self._yaw_ref)[:2, :2] @ np.array([self.cfg.stand_com_offset_x, 0.0])
+        if self.walk_requested and not self.stop_requested:
+            self._start_shift(t)
+            return self._shift(state, t)
+        return self._double_stance_targets(mid, np.zeros(2), np.zeros(2))
+
+    def _start_shift(self, t: float) -> None:
+        side = self.cfg.first_stance
+        self.stance = side
+        self.command = self.cfg.command_filter * self.command_target
+        heading = self.foot_yaw[side]
+        self._shift_from = self.com[:2].copy()
+        self._shift_to = self.planner.nominal_dcm(self.ankle[side][:2], side, 0.0, heading, tuple(self.command))
+        self._shift_t0 = t
+        self._set_mode(SHIFT, t)
+
+    def _shift(self, state, t: float) -> WBCTargets:
+        T = self.cfg.shift_time
+        s, ds, dds = _min_jerk((t - self._shift_t0) / T)
+        delta = self._shift_to - self._shift_from
+        targets = self._double_stance_targets(self._shift_from + s * delta, ds / T * delta, dds / T**2 * delta)
+        # the DCM leads the CoM: lift off as soon as it reaches the nominal start-of-step DCM, which is
+        # the state the periodic gait starts from (the CoM is then moving with it)
+        progress = float(np.dot(self.xi - self._shift_from, delta) / max(np.dot(delta, delta), 1e-12))
+        if progress >= 1.0 or t - self._shift_t0 >= T:
+            self._begin_step(t, self.cfg.first_stance)
+            self._set_mode(WALK, t)
+            return self._walk(state, t)
+        return targets
+
+    def _begin_step(self, t: float, stance: str) -> None:
+        self.stance = stance
+        self.swing = _other(stance)
+        self.p_stance = self.ankle[stance][:2].copy()
+        self.stance_z = float(self.ankle[stance][2])
+        self.heading = self.foot_yaw[stance]
+        self.t_step = t
+        self._com_at_step = self.com[:2].copy()
+        self.plan = self.planner.solve(self.xi, self.p_stance, stance, 0.0, self.heading, self._plan_command())
+        target = self._swing_target()
+        self.swing_curve.start(t, self.ankle[self.swing], target, t + self.plan.step_duration, self.stance_z)
+
+    def _swing_target(self) -> np.ndarray:
+        p1 = self.plan.footholds[0]
+        return np.array([p1[0], p1[1], self.stance_z])
+
+    def _touchdown(self, state, t: float, forced: bool) -> None:
+        self.steps += 1
+        self.forced_touchdowns += int(forced)
+        side = self.swing
+        p1 = self.plan.footholds[0]
+        self.planned_footsteps.append({"side": side, "x": float(p1[0]), "y": float(p1[1]),
+                                       "yaw": float(self.plan.headings[0]), "t": float(t)})
+        self.actual_footsteps.append({"side": side, "x": float(self.ankle[side][0]), "y": float(self.ankle[side][1]),
+                                      "yaw": float(self.foot_yaw[side]), "t": float(t), "forced": forced})
+        self._update_speed_bias(t)
+        a = self.cfg.command_filter
+        self.command = (1.0 - a) * self.command + a * self.command_target
+        if self.stop_requested and np.all(np.abs(self.command) < 1e-3):
+            self.walk_requested = False
+            self.planner.clear_plan()
+            self._yaw_ref = float(np.mean([self.foot_yaw["l"], self.foot_yaw["r"]]))
+            self._set_mode(BALANCE, t)
+            return
+        self._begin_step(t, side)
+
+    def _plan_command(self) -> tuple:
+        return (self.command[0] + self.speed_bias[0], self.command[1] + self.speed_bias[1], self.command[2])
+
+    def _update_speed_bias(self, t: float) -> None:
+        """Integral step-to-step speed feedback (see WalkerConfig.speed_gain)."""
+        duration = t - self.t_step
+        if duration <= 1e-3:
+            return
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        v_world = (self.com[:2] - self._com_at_step) / duration
+        v_head = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
+        cfg = self.cfg
+        self.speed_bias = np.clip(self.speed_bias + cfg.speed_gain * (self.command[:2] - v_head),
+                                  -cfg.speed_bias_max, cfg.speed_bias_max)
+
+    def _walk(self, state, t: float) -> WBCTargets:
+        cfg = self.cfg
+        tau = t - self.t_step
+        swing_pts = state.contact[_POINTS[self.swing]]
+        t_end = self.t_step + self.plan.step_duration
+        if tau >= cfg.touchdown_min_fraction * cfg.planner.step_time and swing_pts.any():
+            self._touchdown(state, t, forced=False)
+            if self.mode != WALK:
+                return self._balance(state, t)
+            tau = 0.0
+        elif t > t_end + cfg.late_touchdown_s:
+            self._touchdown(state, t, forced=True)
+            if self.mode != WALK:
+                return self._balance(state, t)
+            tau = 0.0
+        elif self._tick % cfg.replan_period == 0:
+            self.plan = self.planner.solve(self.xi, self.p_stance, self.stance, tau, self.heading,
+                                           self._plan_command())
+            self.swing_curve.update(t, self._swing_target(), self.t_step + self.plan.step_duration)
+        pos, vel, acc = self.swing_curve.sample(t)
+        w2 = self.omega ** 2
+        c_xy = self.com[:2]
+        contact = np.zeros(4, dtype=bool)
+        contact[_POINTS[self.stance]] = True
+        yaw_swing = float(self.plan.headings[0])
+        self._yaw_ref = 0.5 * (self.heading + yaw_swing)
+        z = self.stance_z - bd.SOLE_DEPTH + cfg.com_height
+        return WBCTargets(
+            contact=contact,
+            com=np.array([c_xy[0], c_xy[1], z]),
+            com_vel=np.array([self.vcom[0], self.vcom[1], 0.0]),
+            com_acc=np.array([w2 * (c_xy[0] - self.p_stance[0]), w2 * (c_xy[1] - self.p_stance[1]), 0.0]),
+            base_rot=self._base_rot(self._yaw_ref),
+            base_ang_vel=np.array([0.0, 0.0, self.command[2]]),
+            swing={self.swing: SwingTarget(pos, vel, acc, yaw_swing, 0.0)},
+            com_xy_damped_only=True, posture=self.posture)
+
+    # ---- run directory ----------------------------------------------------------------------
+    def save_plan(self, out_dir, trajectory=None) -> Path:
+        """footsteps.json: the planned foothold of each step (as planned at its touchdown) and where
+        the foot actually landed, plus the mode changes."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / "footsteps.json"
+        path.write_text(json.dumps({"planned": self.planned_footsteps, "actual": self.actual_footsteps,
+                                    "modes": [{"t": t, "mode": m} for t, m in self.mode_log]}, indent=1))
+        return path

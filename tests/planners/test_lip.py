@@ -1,0 +1,93 @@
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from planners.lip import (com_propagate, dcm_from_com, dcm_jump_from_impulse, dcm_propagate,
+                          impulse_from_dcm_jump, instantaneous_capture_point, lip_omega,
+                          nominal_dcm_offset, nominal_step, rot2)
+
+W = lip_omega(0.365)
+
+
+def _integrate(c0, cdot0, p, T):
+    def rhs(_, y):
+        return np.concatenate((y[2:], W * W * (y[:2] - p)))
+
+    sol = solve_ivp(rhs, (0.0, T), np.concatenate((c0, cdot0)), rtol=1e-12, atol=1e-13,
+                    method="DOP853", dense_output=True)
+    return sol
+
+
+def test_omega_value():
+    assert W == pytest.approx(5.184, abs=1e-3)
+    with pytest.raises(ValueError, match="z_com"):
+        lip_omega(-0.1)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_com_closed_form_matches_integration(seed):
+    rng = np.random.default_rng(seed)
+    c0, cdot0, p = rng.normal(0, 0.05, 2), rng.normal(0, 0.3, 2), rng.normal(0, 0.05, 2)
+    ts = np.linspace(0.0, 0.4, 9)
+    sol = _integrate(c0, cdot0, p, 0.4)
+    c, cdot = com_propagate(c0, cdot0, p, ts, W)
+    y = sol.sol(ts).T
+    np.testing.assert_allclose(c, y[:, :2], atol=1e-6, rtol=0)
+    np.testing.assert_allclose(cdot, y[:, 2:], atol=1e-6, rtol=0)
+    # DCM closed form agrees with the DCM of the integrated CoM
+    xi = dcm_propagate(dcm_from_com(c0, cdot0, W), p, ts, W)
+    np.testing.assert_allclose(xi, y[:, :2] + y[:, 2:] / W, atol=1e-6, rtol=0)
+
+
+def test_scalar_time_and_capture_point_alias():
+    c, cdot = com_propagate([0.01, 0.0], [0.1, 0.0], [0.0, 0.0], 0.2, W)
+    assert c.shape == (2,)
+    xi = instantaneous_capture_point(c, cdot, W)
+    # a CoP on the capture point brings the CoM to rest there: xi stays constant
+    np.testing.assert_allclose(dcm_propagate(xi, xi, 0.3, W), xi, atol=1e-15)
+    c2, cdot2 = com_propagate(c, cdot, xi, 3.0, W)
+    np.testing.assert_allclose(c2, xi, atol=1e-6)
+    np.testing.assert_allclose(cdot2, 0.0, atol=1e-5)
+
+
+@pytest.mark.parametrize("side", ["l", "r"])
+@pytest.mark.parametrize("vx,vy", [(0.0, 0.0), (0.15, 0.0), (0.1, -0.08)])
+def test_nominal_offsets_are_periodic(side, vx, vy):
+    Ts, dy = 0.24, 0.08
+    E = math.exp(W * Ts)
+    other = "l" if side == "r" else "r"
+    b = nominal_dcm_offset(vx, vy, Ts, dy, side, W)
+    b_next = nominal_dcm_offset(vx, vy, Ts, dy, other, W)
+    L = nominal_step(vx, vy, Ts, dy, side)
+    # step transition: DCM at the end of the step = next foothold + next offset
+    np.testing.assert_allclose(L + b_next, E * b, atol=1e-14)
+    # and two steps later the pattern repeats
+    np.testing.assert_allclose(nominal_dcm_offset(vx, vy, Ts, dy, side, W), b)
+
+
+def test_nominal_offset_hand_values():
+    E = math.exp(W * 0.24)
+    b = nominal_dcm_offset(0.1, 0.0, 0.24, 0.08, "r", W)
+    assert b[0] == pytest.approx(0.024 / (E - 1))
+    assert b[1] == pytest.approx(0.08 / (E + 1))  # right stance: DCM starts inboard (+y)
+    assert nominal_dcm_offset(0.0, 0.0, 0.24, 0.08, "l", W)[1] < 0
+    with pytest.raises(ValueError, match="stance_side"):
+        nominal_dcm_offset(0.0, 0.0, 0.24, 0.08, "x", W)
+
+
+def test_impulse_dcm_jump():
+    # reference: for BRUCE 1 N s is about 0.21 m/s and 4 cm
+    m = 4.8
+    assert 1.0 / m == pytest.approx(0.21, abs=0.005)
+    assert float(dcm_jump_from_impulse(1.0, m, W)) == pytest.approx(0.04, abs=0.001)
+    assert float(impulse_from_dcm_jump(dcm_jump_from_impulse(2.5, m, W), m, W)) == pytest.approx(2.5)
+    # a velocity kick dv changes xi = c + cdot / omega by dv / omega
+    c, cd = np.zeros(2), np.array([0.1, 0.0])
+    jump = dcm_from_com(c, cd + np.array([1.0 / m, 0.0]), W) - dcm_from_com(c, cd, W)
+    np.testing.assert_allclose(jump, [float(dcm_jump_from_impulse(1.0, m, W)), 0.0], atol=1e-15)
+
+
+def test_rot2():
+    np.testing.assert_allclose(rot2(math.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)

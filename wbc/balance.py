@@ -1,0 +1,64 @@
+"""Standing balance on the whole-body QP: both feet in stance, CoM xy over the support centre, CoM
+height held, base level with the yaw it had on reset. Implements the eco_mpc Controller protocol
+and sees only RobotState."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from eco_mpc.actuator import ActuatorCommand
+from eco_mpc.state import RobotState
+from models import bruce_data as bd
+from wbc.config import BalanceConfig
+from wbc.controller import WholeBodyController
+from wbc.targets import WBCTargets, quat_wxyz_to_matrix
+from wbc.tasks import rot_z
+
+
+class BalanceController:
+    """Double-stance CoM balance through :class:`WholeBodyController`."""
+
+    name = "wbc_balance"
+
+    def __init__(self, robot, config: BalanceConfig | None = None, posture: np.ndarray | None = None):
+        self.cfg = config if config is not None else BalanceConfig()
+        self.robot = robot
+        self.wbc = WholeBodyController(robot, self.cfg.wbc, self.cfg.feedback)
+        self.posture = np.asarray(bd.POSES["vendor_stance"] if posture is None else posture, dtype=float).copy()
+        if self.posture.shape != (bd.N_JOINTS,):
+            raise ValueError(f"BalanceController: posture must have {bd.N_JOINTS} values, got {self.posture.shape}")
+        self.targets = None
+
+    def reset(self, state: RobotState) -> None:
+        """Fix the targets from the state: support centre, CoM height, heading."""
+        q, v = self.robot.from_state(state)
+        kin = self.wbc.kin
+        kin.update(q, v)
+        centre = kin.contact_pos.mean(axis=0)
+        com = kin.com.copy()
+        com[:2] = centre[:2] + np.asarray(self.cfg.com_offset_xy)
+        if self.cfg.com_height is not None:
+            com[2] = centre[2] + self.cfg.com_height
+        rot = quat_wxyz_to_matrix(state.base_quat)
+        yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
+        self.targets = WBCTargets(contact=np.ones(4, dtype=bool), com=com, posture=self.posture,
+                                  base_rot=rot_z(yaw))
+        self.wbc.reset_stats()
+        self.wbc.feedback.reset(state.q, state.qdot)
+
+    def step(self, state: RobotState, t: float) -> ActuatorCommand:
+        if self.targets is None:
+            self.reset(state)
+        q, v = self.robot.from_state(state)
+        sol = self.wbc.solve(q, v, self.targets)
+        return self.wbc.command(sol, state)
+
+    def config(self) -> dict:
+        fb = self.cfg.feedback
+        return {"type": self.name, "wbc": self.cfg.wbc.to_dict(),
+                "feedback": {"kp": fb.kp, "kd": fb.kd, "leak": fb.leak},
+                "com_offset_xy": list(self.cfg.com_offset_xy), "com_height": self.cfg.com_height,
+                "posture": self.posture.tolist()}
+
+    def stats(self) -> dict:
+        return self.wbc.stats()

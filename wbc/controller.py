@@ -1,0 +1,256 @@
+"""The whole-body controller: a weighted QP in generalized accelerations and contact forces.
+
+Variables x = [vdot (nv = 22), f (4 points x 3)] = 34, the same in every phase.
+
+    min  sum_tasks || J vdot + Jdot v - a_des ||^2_W + reg_vdot ||vdot||^2 + reg_force ||f||^2
+    s.t. M_b vdot + h_b = J_b^T f                          (floating-base rows, 6)
+         |fx|, |fy| <= mu fz                              (friction pyramid, 16)
+         fz in [fz_min, fz_max] (stance), fz = 0 (swing)  (4)
+         -peak <= A^T (M_j vdot + h_j - J_j^T f) <= peak  (motor envelope of the 10 leg joints)
+
+M and h are Pinocchio's joint-space mass matrix and bias (Coriolis + gravity), J the stacked
+contact-point Jacobians (world axes) and A the leg motor map (models.actuation). The leg torques
+follow from the joint rows, tau = M_j vdot + h_j - J_j^T f. The arms get accelerations (a hold
+task) but no torques: the actuator interface holds them with its own PD.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from eco_mpc.actuator import ActuatorCommand
+from models import bruce_data as bd
+from models.actuation import torque_envelope
+from wbc.config import JointFeedbackConfig, WBCConfig
+from wbc.feedback import JointFeedback
+from wbc.kinematics import WBCKinematics
+from wbc.solvers import make_backend
+from wbc.targets import WBCSolution, WBCTargets
+from wbc.tasks import (AngularMomentumTask, BaseOrientationTask, ContactPointsTask, JointPostureTask,
+                       LinearMomentumTask, SwingAnklePositionTask, SwingFootOrientationTask)
+from wbc.timing import TickTimer
+
+N_POINTS = len(bd.CONTACT_POINTS)
+N_FORCE = 3 * N_POINTS
+N_EQ = 6
+N_FRICTION = 4 * N_POINTS
+
+
+class WholeBodyController:
+    """TSID-style inverse-dynamics QP on the Pinocchio model of BRUCE.
+
+    Usage: ``wbc = WholeBodyController(robot, WBCConfig())``; ``sol = wbc.solve(q, v, targets)``
+    with (q, v) in Pinocchio conventions (``robot.from_state(state)``); ``wbc.command(sol, state)``
+    turns a solution into an ActuatorCommand. A failed or non-finite tick returns the previous
+    solution with ``ok = False`` and increments ``qp_failures``; it never raises.
+    """
+
+    def __init__(self, robot, config: WBCConfig | None = None,
+                 feedback: JointFeedbackConfig | None = None):
+        self.config = config = config if config is not None else WBCConfig()
+        self.robot = robot
+        self.kin = kin = WBCKinematics(robot)
+        nv = kin.nv
+        self.nv = nv
+        self.n = nv + N_FORCE
+        self._leg_v = kin.v_index[: bd.N_LEG]
+
+        # tasks
+        self.angular_momentum = AngularMomentumTask(config.k_damping, config.w_angular_momentum)
+        self.linear_momentum = LinearMomentumTask(config.com_kp, config.com_kd,
+                                                  (config.w_com_xy_double, config.w_com_xy_double, config.w_com_z))
+        self.base_orientation = BaseOrientationTask(config.base_kp, config.base_kd, config.w_base_orientation, nv)
+        self.stance = ContactPointsTask(config.w_stance)
+        self.swing_ankle = {s: SwingAnklePositionTask(s, config.swing_kp, config.swing_kd, config.w_swing_ankle)
+                            for s in ("l", "r")}
+        self.swing_foot = {s: SwingFootOrientationTask(s, config.swing_rot_kp, config.swing_rot_kd,
+                                                       config.w_swing_foot_orientation) for s in ("l", "r")}
+        self.posture = JointPostureTask("posture", range(bd.N_LEG), kin, config.posture_kp, config.posture_kd,
+                                        config.w_posture)
+        self.arm_hold = JointPostureTask("arm_hold", range(bd.N_LEG, bd.N_JOINTS), kin, config.arm_kp,
+                                         config.arm_kd, config.w_arm_hold)
+        self.tasks = [self.angular_momentum, self.linear_momentum, self.base_orientation, self.stance,
+                      self.swing_ankle["l"], self.swing_ankle["r"], self.swing_foot["l"], self.swing_foot["r"],
+                      self.posture, self.arm_hold]
+        side_of = {id(self.swing_ankle[s]): s for s in ("l", "r")}
+        side_of.update({id(self.swing_foot[s]): s for s in ("l", "r")})
+        rows, start = [], 0
+        for task in self.tasks:
+            rows.append((task, slice(start, start + task.dim), side_of.get(id(task))))
+            start += task.dim
+        # (task, its rows in the stacked objective, the swing side it belongs to or None)
+        self._task_rows = rows
+        self._J = np.zeros((start, nv))
+        self._r = np.zeros(start)
+        self._w = np.zeros(start)
+
+        # constraints, fixed structure
+        peak = {} if config.motor_peak is None else {"peak": config.motor_peak}
+        g_env, h_env = torque_envelope(**peak)
+        half = len(h_env) // 2
+        if np.allclose(g_env[half:], -g_env[:half]):
+            self._env_G = g_env[:half]
+            self._env_u = h_env[:half].copy()
+            self._env_l = -h_env[half:]
+        else:  # a general envelope: one-sided rows
+            self._env_G = g_env
+            self._env_u = h_env.copy()
+            self._env_l = np.full(len(h_env), -np.inf)
+        n_env = len(self._env_u)
+        self.n_in = N_FRICTION + N_POINTS + n_env
+        self.H = np.zeros((self.n, self.n))
+        self.g = np.zeros(self.n)
+        self.A = np.zeros((N_EQ, self.n))
+        self.b = np.zeros(N_EQ)
+        self.C = np.zeros((self.n_in, self.n))
+        self.l = np.full(self.n_in, -np.inf)
+        self.u = np.zeros(self.n_in)
+        mu = config.mu
+        for k in range(N_POINTS):
+            fx, fy, fz = nv + 3 * k, nv + 3 * k + 1, nv + 3 * k + 2
+            for j, (col, sign) in enumerate(((fx, 1.0), (fx, -1.0), (fy, 1.0), (fy, -1.0))):
+                row = 4 * k + j
+                self.C[row, col] = sign
+                self.C[row, fz] = -mu
+            self.C[N_FRICTION + k, fz] = 1.0
+        self._fz_rows = N_FRICTION + np.arange(N_POINTS)
+        self._env_rows = slice(N_FRICTION + N_POINTS, self.n_in)
+        self._fz_cols = nv + 3 * np.arange(N_POINTS) + 2
+
+        self.solver = make_backend(config.solver, self.n, N_EQ, self.n_in, config.solver_eps,
+                                   config.solver_max_iter)
+        self.qp_failures = 0
+        self.solve_count = 0
+        self.solve_timer = TickTimer(config.timing_window)
+        self.step_timer = TickTimer(config.timing_window)
+        self.feedback = JointFeedback(feedback if feedback is not None else JointFeedbackConfig())
+        self.last = WBCSolution(np.zeros(nv), np.zeros((N_POINTS, 3)), np.zeros(bd.N_LEG),
+                                np.zeros(bd.N_JOINTS), False)
+
+    # ---- assembly ----------------------------------------------------------------------------
+    def _set_targets(self, t: WBCTargets) -> None:
+        cfg, kin = self.config, self.kin
+        mask = np.asarray(t.contact, dtype=bool)
+        self.stance.set_mask(mask)
+        lm = self.linear_momentum
+        lm.set_target(kin, t.com, t.com_vel, t.com_acc)
+        if t.com_xy_damped_only:
+            lm.kp = np.array([0.0, 0.0, cfg.com_kp[2]])
+            lm.weight = np.array([cfg.w_com_xy_single, cfg.w_com_xy_single, cfg.w_com_z])
+        else:
+            lm.kp = np.asarray(cfg.com_kp, dtype=float)
+            lm.weight = np.array([cfg.w_com_xy_double, cfg.w_com_xy_double, cfg.w_com_z])
+        self.base_orientation.set_target(t.base_rotation(), t.base_ang_vel)
+        self.posture.set_target(t.posture)
+        self.arm_hold.set_target(t.posture)
+        self._swinging = {"l": not mask[0:2].any(), "r": not mask[2:4].any()}
+        for side, swinging in self._swinging.items():
+            if swinging:
+                st = t.swing[side]
+                self.swing_ankle[side].set_target(st.pos, st.vel, st.acc)
+                self.swing_foot[side].set_target(st.yaw, st.yaw_rate)
+        fz_lo = np.full(N_POINTS, cfg.fz_min) if t.fz_min is None else np.asarray(t.fz_min, dtype=float)
+        fz_hi = np.full(N_POINTS, cfg.fz_max) if t.fz_max is None else np.asarray(t.fz_max, dtype=float)
+        self.l[self._fz_rows] = np.where(mask, fz_lo, 0.0)
+        self.u[self._fz_rows] = np.where(mask, fz_hi, 0.0)
+
+    def _assemble(self) -> None:
+        kin, nv = self.kin, self.nv
+        J, r, w = self._J, self._r, self._w
+        for task, rows, side in self._task_rows:
+            if side is not None and not self._swinging[side]:
+                w[rows] = 0.0
+                continue
+            jac, res = task.residual_terms(kin)
+            J[rows] = jac
+            r[rows] = res
+            w[rows] = task.weight
+        wj = J * w[:, None]
+        cfg = self.config
+        H = self.H
+        H[:nv, :nv] = J.T @ wj
+        H[np.arange(nv), np.arange(nv)] += cfg.reg_vdot
+        H[nv:, nv:] = np.eye(N_FORCE) * cfg.reg_force
+        self.g[:nv] = -(wj.T @ r)
+        # floating-base rows: M_b vdot - J_b^T f = -h_b
+        self.A[:, :nv] = kin.M[:6]
+        self.A[:, nv:] = -kin.Jc[:, :6].T
+        self.b[:] = -kin.h[:6]
+        # torque envelope on tau_legs = M_j vdot + h_j - J_j^T f
+        leg = self._leg_v
+        G = self._env_G
+        self.C[self._env_rows, :nv] = G @ kin.M[leg]
+        self.C[self._env_rows, nv:] = -G @ kin.Jc[:, leg].T
+        gh = G @ kin.h[leg]
+        self.l[self._env_rows] = self._env_l - gh
+        self.u[self._env_rows] = self._env_u - gh
+
+    def _problem_finite(self) -> bool:
+        return bool(np.isfinite(self.H.sum() + self.g.sum() + self.A.sum() + self.b.sum() + self.C.sum())
+                    and not np.isnan(self.l).any() and not np.isnan(self.u).any()
+                    and np.all(self.l <= self.u))
+
+    # ---- public API --------------------------------------------------------------------------
+    def solve(self, q: np.ndarray, v: np.ndarray, targets: WBCTargets) -> WBCSolution:
+        """One QP tick at (q, v) (Pinocchio conventions) toward ``targets``.
+
+        Raises ValueError only for targets of the wrong shape; numerical trouble (non-finite input,
+        infeasible bounds, a solver failure) returns the previous solution with ok = False.
+        """
+        t0 = time.perf_counter()
+        targets.check_shapes()
+        self.solve_count += 1
+        ok = False
+        if np.all(np.isfinite(q)) and np.all(np.isfinite(v)):
+            self.kin.update(q, v)
+            try:
+                self._set_targets(targets)
+                self._assemble()
+                finite = self._problem_finite()
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+                finite = False
+            if finite:
+                ts = time.perf_counter()
+                x, ok = self.solver.solve(self.H, self.g, self.A, self.b, self.C, self.l, self.u)
+                self.solve_timer.record(time.perf_counter() - ts)
+        if ok:
+            sol = self._solution(x)
+        else:
+            self.qp_failures += 1
+            prev = self.last
+            sol = WBCSolution(prev.vdot, prev.forces, prev.tau_legs, prev.tau, False)
+        self.last = sol
+        self.step_timer.record(time.perf_counter() - t0)
+        return sol
+
+    def _solution(self, x: np.ndarray) -> WBCSolution:
+        kin, nv = self.kin, self.nv
+        vdot = x[:nv].copy()
+        f = x[nv:].copy()
+        tau_pin = kin.M @ vdot + kin.h - kin.Jc.T @ f
+        tau_legs = tau_pin[self._leg_v]
+        tau = np.zeros(bd.N_JOINTS)
+        tau[: bd.N_LEG] = tau_legs
+        return WBCSolution(vdot, f.reshape(N_POINTS, 3), tau_legs, tau, True)
+
+    def command(self, sol: WBCSolution, state) -> ActuatorCommand:
+        """ActuatorCommand from a solution: tau_ff = the QP leg torques (arms left to the actuator's
+        hold), plus the optional joint PD of :class:`wbc.feedback.JointFeedback` on the legs."""
+        if not self.feedback.enabled:
+            return ActuatorCommand(tau_ff=sol.tau.copy())
+        qddot = sol.vdot[self.kin.v_index]
+        q_des, qdot_des = self.feedback.update(state.q, state.qdot, qddot)
+        return ActuatorCommand(tau_ff=sol.tau.copy(), q_des=q_des.copy(), qdot_des=qdot_des.copy(),
+                               kp=self.feedback.kp, kd=self.feedback.kd)
+
+    def reset_stats(self) -> None:
+        self.qp_failures = 0
+        self.solve_count = 0
+        self.solve_timer.reset()
+        self.step_timer.reset()
+
+    def stats(self) -> dict:
+        return {"solver": self.config.solver, "ticks": self.solve_count, "qp_failures": self.qp_failures,
+                "solve_time": self.solve_timer.summary(), "step_time": self.step_timer.summary()}

@@ -1,0 +1,224 @@
+"""QP back ends behind one interface, each through its native API (no per-tick allocations of
+sparse structures, warm starts kept where the solver has them).
+
+Every back end solves
+
+    min 1/2 x^T H x + g^T x   s.t.   A x = b,   l <= C x <= u
+
+with fixed sizes (n, n_eq, n_in) chosen at construction. Infinite entries of l and u are allowed;
+which rows are one-sided must not change between calls (the QP's structure is fixed).
+``solve`` returns (x, ok); it never raises on a numerical failure.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from wbc.config import SOLVERS
+
+BIG = 1e20  # stands in for infinity where a solver wants finite bounds
+
+
+class QPBackend(ABC):
+    name = ""
+
+    def __init__(self, n: int, n_eq: int, n_in: int, eps: float = 1e-6, max_iter: int = 1000):
+        self.n, self.n_eq, self.n_in = n, n_eq, n_in
+        self.eps = eps
+        self.max_iter = max_iter
+        self.x = np.zeros(n)
+
+    @abstractmethod
+    def solve(self, H, g, A, b, C, l, u) -> tuple[np.ndarray, bool]:
+        ...
+
+
+class ProxQPBackend(QPBackend):
+    """ProxQP dense: built on the first call, then updated in place and warm-started from the
+    previous result. After a failure the next call re-initializes (a cold start)."""
+
+    name = "proxqp"
+
+    def __init__(self, n, n_eq, n_in, eps=1e-6, max_iter=1000):
+        super().__init__(n, n_eq, n_in, eps, max_iter)
+        from proxsuite import proxqp
+
+        self._proxqp = proxqp
+        self.qp = proxqp.dense.QP(n, n_eq, n_in)
+        s = self.qp.settings
+        s.eps_abs = eps
+        s.eps_rel = 0.0
+        s.max_iter = max_iter
+        s.verbose = False
+        self._solved_status = proxqp.QPSolverOutput.PROXQP_SOLVED
+        self._initialized = False
+
+    def solve(self, H, g, A, b, C, l, u):
+        l = np.maximum(l, -BIG)
+        u = np.minimum(u, BIG)
+        try:
+            guess = self._proxqp.InitialGuess
+            if not self._initialized:
+                # warm-starting from a previous result before there is one crashes proxsuite 0.8:
+                # the first solve after init is always cold
+                self.qp.settings.initial_guess = guess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+                self.qp.init(H, g, A, b, C, l, u)
+                self.qp.solve()
+                self.qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT
+                self._initialized = True
+            else:
+                self.qp.update(H, g, A, b, C, l, u)
+                self.qp.solve()
+        except (RuntimeError, ValueError):
+            self._initialized = False
+            return self.x, False
+        ok = self.qp.results.info.status == self._solved_status
+        x = self.qp.results.x
+        if not ok or not np.all(np.isfinite(x)):
+            self._initialized = False
+            return self.x, False
+        self.x = x.copy()
+        return self.x, True
+
+
+class OSQPBackend(QPBackend):
+    """OSQP on a fully dense sparsity pattern, set up once; each call writes the dense values into
+    the fixed CSC data arrays (P upper triangle, A = [A_eq; C]) and updates them in place."""
+
+    name = "osqp"
+
+    def __init__(self, n, n_eq, n_in, eps=1e-6, max_iter=20000, polish: bool = True):
+        super().__init__(n, n_eq, n_in, eps, max_iter)
+        import osqp
+        import scipy.sparse as sp
+
+        self._osqp = osqp
+        m = n_eq + n_in
+        # CSC order of a dense upper triangle: column by column, rows 0..j
+        cols = np.concatenate([np.full(j + 1, j) for j in range(n)])
+        rows = np.concatenate([np.arange(j + 1) for j in range(n)])
+        self._p_rows, self._p_cols = rows, cols
+        indptr_p = np.concatenate([[0], np.cumsum(np.arange(1, n + 1))])
+        self._P = sp.csc_matrix((np.ones(len(rows)), rows, indptr_p), shape=(n, n))
+        a_rows = np.tile(np.arange(m), n)
+        indptr_a = np.arange(0, m * n + 1, m)
+        self._A = sp.csc_matrix((np.ones(m * n), a_rows, indptr_a), shape=(m, n))
+        self._Afull = np.zeros((m, n))
+        self._lb = np.zeros(m)
+        self._ub = np.zeros(m)
+        self.solver = None
+        self._settings = dict(eps_abs=eps, eps_rel=eps, max_iter=max_iter, polishing=polish,
+                              verbose=False, warm_starting=True)
+
+    def solve(self, H, g, A, b, C, l, u):
+        ne = self.n_eq
+        self._Afull[:ne] = A
+        self._Afull[ne:] = C
+        self._lb[:ne] = b
+        self._ub[:ne] = b
+        self._lb[ne:] = np.maximum(l, -self._osqp.constant("OSQP_INFTY"))
+        self._ub[ne:] = np.minimum(u, self._osqp.constant("OSQP_INFTY"))
+        px = H[self._p_rows, self._p_cols]
+        ax = self._Afull.ravel(order="F")
+        try:
+            if self.solver is None:
+                self._P.data[:] = px
+                self._A.data[:] = ax
+                self.solver = self._osqp.OSQP()
+                self.solver.setup(self._P, g, self._A, self._lb, self._ub, **self._settings)
+            else:
+                self.solver.update(Px=px, Ax=ax, q=g, l=self._lb, u=self._ub)
+            res = self.solver.solve()
+        except (RuntimeError, ValueError):
+            self.solver = None
+            return self.x, False
+        ok = res.info.status_val == self._osqp.SolverStatus.OSQP_SOLVED
+        if not ok or res.x is None or not np.all(np.isfinite(res.x)):
+            return self.x, False
+        self.x = np.array(res.x)
+        return self.x, True
+
+
+class DAQPBackend(QPBackend):
+    """DAQP (dual active set, exact): the constraints stacked as blower <= [A; C] x <= bupper with
+    the equality rows flagged; warm-started from the previous primal solution."""
+
+    name = "daqp"
+
+    def __init__(self, n, n_eq, n_in, eps=1e-6, max_iter=1000):
+        super().__init__(n, n_eq, n_in, eps, max_iter)
+        import daqp
+
+        self._daqp = daqp
+        m = n_eq + n_in
+        self._Afull = np.zeros((m, n))
+        self._lb = np.zeros(m)
+        self._ub = np.zeros(m)
+        self._sense = np.zeros(m, dtype=np.int32)
+        self._sense[:n_eq] = 5
+        self._have_start = False
+
+    def solve(self, H, g, A, b, C, l, u):
+        ne = self.n_eq
+        self._Afull[:ne] = A
+        self._Afull[ne:] = C
+        self._lb[:ne] = b
+        self._ub[:ne] = b
+        self._lb[ne:] = np.maximum(l, -BIG)
+        self._ub[ne:] = np.minimum(u, BIG)
+        try:
+            x, _, exitflag, _ = self._daqp.solve(H, g, self._Afull, self._ub, self._lb, self._sense,
+                                                 iter_limit=self.max_iter)
+        except (RuntimeError, ValueError):
+            return self.x, False
+        x = np.asarray(x)
+        if exitflag < 1 or not np.all(np.isfinite(x)):
+            return self.x, False
+        self.x = x.copy()
+        return self.x, True
+
+
+class QuadprogBackend(QPBackend):
+    """quadprog (Goldfarb-Idnani, exact): C^T x >= b form, equalities first; one-sided rows of
+    l <= C x <= u become one row, two-sided rows two. The row selection is fixed on the first call."""
+
+    name = "quadprog"
+
+    def __init__(self, n, n_eq, n_in, eps=1e-6, max_iter=1000):
+        super().__init__(n, n_eq, n_in, eps, max_iter)
+        import quadprog
+
+        self._quadprog = quadprog
+        self._upper = None
+        self._lower = None
+
+    def solve(self, H, g, A, b, C, l, u):
+        if self._upper is None:
+            self._upper = np.flatnonzero(np.isfinite(u))
+            self._lower = np.flatnonzero(np.isfinite(l))
+        up, lo = self._upper, self._lower
+        cq = np.vstack([A, -C[up], C[lo]])
+        bq = np.concatenate([b, -u[up], l[lo]])
+        try:
+            x = self._quadprog.solve_qp(H, -g, cq.T, bq, self.n_eq)[0]
+        except ValueError:
+            return self.x, False
+        if not np.all(np.isfinite(x)):
+            return self.x, False
+        self.x = x.copy()
+        return self.x, True
+
+
+_BACKENDS = {cls.name: cls for cls in (ProxQPBackend, OSQPBackend, DAQPBackend, QuadprogBackend)}
+assert set(_BACKENDS) == set(SOLVERS)
+
+
+def make_backend(name: str, n: int, n_eq: int, n_in: int, eps: float = 1e-6, max_iter: int = 1000) -> QPBackend:
+    """A QP back end by name: 'proxqp' (default, dense, warm-started), 'osqp', 'daqp', 'quadprog'."""
+    if name not in _BACKENDS:
+        raise ValueError(f"unknown QP solver {name!r}; choose one of {SOLVERS}")
+    if name == "osqp":
+        return OSQPBackend(n, n_eq, n_in, eps, max(max_iter, 20000))
+    return _BACKENDS[name](n, n_eq, n_in, eps, max_iter)
