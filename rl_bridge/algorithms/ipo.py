@@ -25,7 +25,7 @@ from rl_bridge.constraints.checks import broadcast
 
 def ipo_barrier_coefficient(j: float, d: float, kappa: float, max_coef: float) -> float:
     """Log-barrier penalty coefficient ``kappa / (d - J)``, capped; the cap when ``J >= d``."""
-    return 0.0 if j >= d else min(max_coef, kappa / (d - j))
+    return max_coef if j >= d else min(max_coef, kappa / (d - j))
 
 
 def ipo_eco_coefficient(j: float, d: float, kappa: float, max_coef: float) -> float:
@@ -58,7 +58,8 @@ class IPO(ConstrainedPPO):
         surr = self.constraint_surrogates(ratio, cost_advantages, mirror_cost)
         coef = torch.tensor(self.coefficients, dtype=surr.dtype, device=surr.device)
         penalty = (coef * surr).sum()
-        return reward_loss + penalty, {"loss/reward_surrogate": float(reward_loss.detach()), "loss/penalty": float(penalty.detach())}
+        info = {"loss/reward_surrogate": float(reward_loss.detach()), "loss/penalty": float(penalty.detach())}
+        return reward_loss + penalty, info
 
     def extra_metrics(self) -> dict[str, float]:
         return {f"coef/{n}": c for n, c in zip(self.constraint_names, self.coefficients)}
