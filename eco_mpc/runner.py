@@ -87,9 +87,9 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
     window_step = int(round(window_start_s / sim.dt))
     rec = _Recorder(n_steps) if record else None
     fall_reason, fall_time = None, None
-    start_state = state
     window_state = state if window_step == 0 else None
     k_event = 0
+    yaw_prev, yaw_total = yaw_of(state.base_quat), 0.0
     wall0 = time.perf_counter()
     k = 0
     for k in range(n_steps):
@@ -100,6 +100,9 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
             k_event += 1
         command = controller.step(state, state.t)
         state = sim.step(command)
+        yaw_now = yaw_of(state.base_quat)
+        yaw_total += float(np.angle(np.exp(1j * (yaw_now - yaw_prev))))
+        yaw_prev = yaw_now
         if k + 1 > window_step:
             meter.update(state.tau, state.qdot)
         if k + 1 == window_step:
@@ -117,15 +120,15 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
             if stop_on_fall:
                 break
     wall = time.perf_counter() - wall0
-    summary = _summary(controller, sim, seed, duration_s, state, start_state, window_state, meter,
-                       fall_reason, fall_time, wall, events, window_start_s)
+    summary = _summary(controller, sim, seed, duration_s, state, window_state, meter,
+                       fall_reason, fall_time, wall, events, window_start_s, float(np.degrees(yaw_total)))
     summary["pushes"] = [dataclasses.asdict(p) for p in sim.pushes]
     trajectory = rec.arrays() if rec is not None else {}
     return RunResult(summary, trajectory)
 
 
-def _summary(controller, sim, seed, duration_s, state, start_state, window_state, meter, fall_reason,
-             fall_time, wall, events, window_start_s) -> dict:
+def _summary(controller, sim, seed, duration_s, state, window_state, meter, fall_reason,
+             fall_time, wall, events, window_start_s, yaw_change_deg) -> dict:
     mass = sim.total_mass
     out = {
         "controller": getattr(controller, "name", type(controller).__name__),
@@ -150,12 +153,12 @@ def _summary(controller, sim, seed, duration_s, state, start_state, window_state
     else:
         out.update({"mech_power_w": None, "positive_power_w": None, "motor_power_w": None,
                     "mean_speed_mps": None, "cot": None, "energy_per_m_j": None})
-    yaw_change = np.degrees(np.unwrap([yaw_of(start_state.base_quat), yaw_of(state.base_quat)]))
     commanded_yaw = _commanded_yaw_deg(events, state.t)
     out.update({
         "window_start_s": window_start_s,
-        "yaw_change_deg": float(yaw_change[1] - yaw_change[0]),
-        "yaw_drift_deg": float(yaw_change[1] - yaw_change[0] - commanded_yaw),
+        "yaw_change_deg": yaw_change_deg,
+        "commanded_yaw_change_deg": commanded_yaw,
+        "yaw_drift_deg": yaw_change_deg - commanded_yaw,
         "base_height_m": float(state.base_pos[2]),
         "nominal_base_height_m": sim.nominal_base_height,
         "sim_time_s": float(state.t),

@@ -34,8 +34,11 @@ def record_replan_sequence(n_solves: int = 2000, seed: int = 0, velocity_kick_st
     dt = 0.002
     # the walk starts after a short weight shift; add margin so that n_solves QPs are recorded
     duration = n_solves * dt + 1.0
-    plan_offline(WALK_COMMANDS, duration, planner=planner, dt=dt, velocity_kick_std=velocity_kick_std,
-                 dcm_noise_std=dcm_noise_std, kick_interval=0.3, seed=seed, stop_when_idle=False)
+    walk = plan_offline(WALK_COMMANDS, duration, planner=planner, dt=dt, velocity_kick_std=velocity_kick_std,
+                        dcm_noise_std=dcm_noise_std, kick_interval=0.3, seed=seed, stop_when_idle=False)
+    if walk.meta["fell_at"] is not None:
+        raise RuntimeError(f"the recorded LIP walk fell at t = {walk.meta['fell_at']:.3f} s; "
+                           "use smaller disturbances")
     seq = planner.qp_log[:n_solves]
     if len(seq) < n_solves:
         raise RuntimeError(f"recorded only {len(seq)} QPs, wanted {n_solves}")

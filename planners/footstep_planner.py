@@ -130,6 +130,7 @@ class DCMStepPlanner:
         self._fill_varying_rows(np.array([1.0, 1.0]), np.array([0.3, 0.7, 1.1]))
         A_mask = (self._A != 0.0) | (mask_A != 0.0)
         self._backend = backend if backend is not None else make_backend(cfg.solver)
+        self._nominal_key = None
         self._build_nominal_data(np.zeros(2), "r", 0.0, 0.0, (0.0, 0.0, 0.0), np.array([0.0, 0.0]))
         self._backend.setup(self._H, self._f, self._A, self._lower, self._upper, N_EQ, A_mask)
         self.stats = PlannerStats()
@@ -185,32 +186,38 @@ class DCMStepPlanner:
 
     def _build_nominal_data(self, stance_xy, stance_side, tau, heading, command, b_tau) -> tuple:
         cfg, w = self.config, self.omega
-        thetas, B, dP = self.nominal(stance_side, heading, command)
+        key = (stance_side, float(heading), tuple(command))
+        if key != self._nominal_key:
+            # everything that depends only on side, heading and command: rebuilt once per step
+            thetas, B, dP = self.nominal(stance_side, heading, command)
+            self._fill_varying_rows(np.zeros(2), thetas)
+            s = side_sign(stance_side)
+            for k in range(N_STEPS):
+                lat = (cfg.lateral_min, cfg.lateral_max) if s > 0 else (-cfg.lateral_max, -cfg.lateral_min)
+                self._lower[6 + 2 * k:8 + 2 * k] = (-cfg.reach_x, lat[0])
+                self._upper[6 + 2 * k:8 + 2 * k] = (cfg.reach_x, lat[1])
+                s = -s
+            self._step0_bounds = (self._lower[6:8].copy(), self._upper[6:8].copy())
+            self._R0T = rot2(thetas[0]).T
+            self._target[2:6] = dP[1:].ravel()
+            self._target[6:12] = B[1:].ravel()
+            self._target[12] = self._E
+            self._nominal_cache = (thetas, B, dP)
+            self._nominal_key = key
+        thetas, B, dP = self._nominal_cache
         c = np.asarray(b_tau, dtype=float) * math.exp(-w * tau)
-        self._fill_varying_rows(c, thetas)
-        # equalities
+        self._A[0, _S] = -c[0]
+        self._A[1, _S] = -c[1]
         self._lower[0:2] = stance_xy
         self._lower[2:6] = 0.0
         self._upper[0:6] = self._lower[0:6]
-        # heading-frame step bounds
-        s = side_sign(stance_side)
-        for k in range(N_STEPS):
-            lat = (cfg.lateral_min, cfg.lateral_max) if s > 0 else (-cfg.lateral_max, -cfg.lateral_min)
-            lo = np.array([-cfg.reach_x, lat[0]])
-            hi = np.array([cfg.reach_x, lat[1]])
-            if k == 0:
-                shift = rot2(thetas[0]).T @ stance_xy
-                lo, hi = lo + shift, hi + shift
-            self._lower[6 + 2 * k:8 + 2 * k] = lo
-            self._upper[6 + 2 * k:8 + 2 * k] = hi
-            s = -s
+        # the first step's bounds move with the stance foot
+        shift = self._R0T @ stance_xy
+        self._lower[6:8] = self._step0_bounds[0] + shift
+        self._upper[6:8] = self._step0_bounds[1] + shift
         self._lower[12] = math.exp(w * max(cfg.step_time_min, tau))
         self._upper[12] = math.exp(w * max(cfg.step_time_max, tau))
-        # cost targets
         self._target[0:2] = stance_xy + dP[0]
-        self._target[2:6] = dP[1:].ravel()
-        self._target[6:12] = B[1:].ravel()
-        self._target[12] = self._E
         np.matmul(self._G, self._target, out=self._f)
         return thetas, B, dP
 
@@ -246,8 +253,7 @@ class DCMStepPlanner:
         cmd = tuple(float(v) for v in command)
         if len(cmd) != 3:
             raise ValueError(f"command must be (vx, vy, yaw_rate), got {command!r}")
-        if not (np.all(np.isfinite(xi)) and np.all(np.isfinite(p0)) and all(map(math.isfinite, cmd))
-                and math.isfinite(tau) and math.isfinite(heading)):
+        if not all(map(math.isfinite, (xi[0], xi[1], p0[0], p0[1], *cmd, tau, heading))):
             raise ValueError("dcm_xy, stance_xy, tau, heading and command must be finite")
         if tau < 0.0:
             raise ValueError(f"tau (time into the step) must be >= 0 s, got {tau}")
@@ -267,10 +273,10 @@ class DCMStepPlanner:
         if self.qp_log is not None:
             self.qp_log.append((self._f.copy(), self._A.copy(), self._lower.copy(), self._upper.copy()))
         x, ok = self._backend.solve(self._f, self._A, self._lower, self._upper)
-        if ok and not np.all(np.isfinite(x)):
+        if ok and not math.isfinite(float(x @ x)):
             ok = False
         if ok:
-            sigma = float(np.clip(x[_S], self._lower[12], self._upper[12]))
+            sigma = min(max(float(x[_S]), self._lower[12]), self._upper[12])
             t_step = math.log(sigma) / self.omega
             sides = (_other(stance_side), stance_side, _other(stance_side))
             res = StepPlanResult(

@@ -11,7 +11,6 @@ planned foothold.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -132,7 +131,7 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
                  ankle_height: float = 0.024, command_filter: float = 0.5,
                  standing_gain: float = 8.0, dcm_noise_std: float = 0.0, velocity_kick_std: float = 0.0,
                  kick_interval: float = 0.5, seed: int = 0, stop_when_idle: bool = True,
-                 planner: DCMStepPlanner | None = None) -> WalkPlan:
+                 fall_distance: float = 0.5, planner: DCMStepPlanner | None = None) -> WalkPlan:
     """Plan a walk from a command sequence by rolling the LIP with the DCM planner in the loop.
 
     commands: sequence of (t, vx, vy, yaw_rate) [s, m/s, m/s, rad/s], each holding until the next;
@@ -145,6 +144,8 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
         planner and random CoM velocity kicks every kick_interval [s] (for robustness studies).
     stop_when_idle: return to standing once the command is zero, the filtered command has decayed
         and the DCM lies inside the double-support box at a touchdown.
+    fall_distance: the roll-out stops when |xi - CoP| exceeds this [m] (the LIP has fallen); the
+        plan then ends there and ``meta['fell_at']`` holds the time (None when it did not fall).
     planner: reuse an existing planner (its config wins over ``config``).
     """
     cmds = np.asarray(commands, dtype=float).reshape(-1, 4)
@@ -176,6 +177,7 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
     walk_started_at = None
     next_kick = kick_interval
     step_durations = []
+    fell_at = None
     n = int(round(duration / dt))
     log = {k: np.full((n, d), np.nan) for k, d in
            (("com", 2), ("com_vel", 2), ("dcm", 2), ("cop", 2), ("swing_pos", 3), ("swing_vel", 3))}
@@ -221,6 +223,10 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
             sp, sv, _ = swing.sample(t)
             log["swing_pos"][i], log["swing_vel"][i] = sp, sv
         log["com"][i], log["com_vel"][i], log["dcm"][i], log["cop"][i] = c, cdot, xi, cop
+        if np.linalg.norm(xi - cop) > fall_distance:
+            fell_at = t
+            n = i + 1
+            break
 
         c, cdot = com_propagate(c, cdot, cop, dt, w)
         if velocity_kick_std > 0 and t + dt >= next_kick:
@@ -257,12 +263,15 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
                 swing.start(t_td, np.append(feet[old_stance], ankle_height), np.append(target, ankle_height),
                             t_td + cfg.step_time, ankle_height)
 
+    for key in log:
+        log[key] = log[key][:n]
+    stance_log, t_log = stance_log[:n], t_log[:n]
     for side in ("l", "r"):
         steps.append((side, feet[side].copy(), yaw[side], contact_start[side], n * dt))
     steps.sort(key=lambda s: (s[3], s[0]))
     meta = dict(config=asdict(cfg), dt=dt, ankle_height=ankle_height, command_filter=command_filter,
                 n_calls=planner.stats.n_calls, n_solved=planner.stats.n_solved,
-                n_frozen=planner.stats.n_frozen, n_failures=planner.stats.n_failures)
+                n_frozen=planner.stats.n_frozen, n_failures=planner.stats.n_failures, fell_at=fell_at)
     return WalkPlan(
         step_side=np.array([s[0] for s in steps], dtype="<U1"),
         step_xy=np.array([s[1] for s in steps]).reshape(-1, 2),

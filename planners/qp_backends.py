@@ -30,6 +30,7 @@ class DaqpBackend(QPBackend):
     """DAQP native workspace (dual active set, exact); the active set carries over between solves."""
 
     name = "daqp"
+    n_cold_retries = 0
 
     def setup(self, H, f, A, lower, upper, n_eq, A_mask):
         import daqp
@@ -45,6 +46,7 @@ class DaqpBackend(QPBackend):
         self._model.update(f=f, A=np.ascontiguousarray(A), bupper=upper, blower=lower)
         x, _, exitflag, _ = self._model.solve()
         if exitflag < 1:
+            self.n_cold_retries += 1
             # one cold retry: a stale active set is the usual cause of a rare failure
             import daqp
 

@@ -101,6 +101,9 @@ class WholeBodyController:
         n_env = len(self._env_u)
         self.n_in = N_FRICTION + N_POINTS + n_env
         self.H = np.zeros((self.n, self.n))
+        # the force block of the Hessian is the constant regularization; the vdot block is rebuilt
+        self.H[nv:, nv:] = np.eye(N_FORCE) * config.reg_force
+        self._diag_v = np.arange(nv)
         self.g = np.zeros(self.n)
         self.A = np.zeros((N_EQ, self.n))
         self.b = np.zeros(N_EQ)
@@ -117,7 +120,6 @@ class WholeBodyController:
             self.C[N_FRICTION + k, fz] = 1.0
         self._fz_rows = N_FRICTION + np.arange(N_POINTS)
         self._env_rows = slice(N_FRICTION + N_POINTS, self.n_in)
-        self._fz_cols = nv + 3 * np.arange(N_POINTS) + 2
 
         self.solver = make_backend(config.solver, self.n, N_EQ, self.n_in, config.solver_eps,
                                    config.solver_max_iter)
@@ -171,8 +173,7 @@ class WholeBodyController:
         cfg = self.config
         H = self.H
         H[:nv, :nv] = J.T @ wj
-        H[np.arange(nv), np.arange(nv)] += cfg.reg_vdot
-        H[nv:, nv:] = np.eye(N_FORCE) * cfg.reg_force
+        H[self._diag_v, self._diag_v] += cfg.reg_vdot
         self.g[:nv] = -(wj.T @ r)
         # floating-base rows: M_b vdot - J_b^T f = -h_b
         self.A[:, :nv] = kin.M[:6]
@@ -188,8 +189,10 @@ class WholeBodyController:
         self.u[self._env_rows] = self._env_u - gh
 
     def _problem_finite(self) -> bool:
-        return bool(np.isfinite(self.H.sum() + self.g.sum() + self.A.sum() + self.b.sum() + self.C.sum())
-                    and not np.isnan(self.l).any() and not np.isnan(self.u).any()
+        """Non-finite targets reach g, l or u; the matrices depend on the (finite) model only, so
+        their checks are a cheap trace and one row sum."""
+        s = self.g.sum() + self.b.sum() + np.trace(self.H) + self.A.sum() + self.C[self._env_rows].sum()
+        return bool(np.isfinite(s) and not np.isnan(self.l).any() and not np.isnan(self.u).any()
                     and np.all(self.l <= self.u))
 
     # ---- public API --------------------------------------------------------------------------
@@ -253,4 +256,5 @@ class WholeBodyController:
 
     def stats(self) -> dict:
         return {"solver": self.config.solver, "ticks": self.solve_count, "qp_failures": self.qp_failures,
+                "cold_retries": int(getattr(self.solver, "cold_retries", 0)),
                 "solve_time": self.solve_timer.summary(), "step_time": self.step_timer.summary()}

@@ -37,7 +37,9 @@ class QPBackend(ABC):
 
 class ProxQPBackend(QPBackend):
     """ProxQP dense: built on the first call, then updated in place and warm-started from the
-    previous result. After a failure the next call re-initializes (a cold start)."""
+    previous result. A warm-started solve that fails is retried once from a cold start in the
+    same call (warm-started ProxQP can report a feasible QP as primal infeasible); only when that
+    fails too is the tick a failure."""
 
     name = "proxqp"
 
@@ -54,29 +56,41 @@ class ProxQPBackend(QPBackend):
         s.verbose = False
         self._solved_status = proxqp.QPSolverOutput.PROXQP_SOLVED
         self._initialized = False
+        self.cold_retries = 0
+
+    def _cold(self, H, g, A, b, C, l, u) -> None:
+        guess = self._proxqp.InitialGuess
+        # warm-starting from a previous result before there is one crashes proxsuite 0.8:
+        # the first solve after init is always cold
+        self.qp.settings.initial_guess = guess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+        self.qp.init(H, g, A, b, C, l, u)
+        self.qp.solve()
+        self.qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT
+        self._initialized = True
+
+    def _result(self) -> np.ndarray | None:
+        x = self.qp.results.x
+        if self.qp.results.info.status == self._solved_status and np.all(np.isfinite(x)):
+            return x
+        return None
 
     def solve(self, H, g, A, b, C, l, u):
         l = np.maximum(l, -BIG)
         u = np.minimum(u, BIG)
         try:
-            guess = self._proxqp.InitialGuess
-            if not self._initialized:
-                # warm-starting from a previous result before there is one crashes proxsuite 0.8:
-                # the first solve after init is always cold
-                self.qp.settings.initial_guess = guess.EQUALITY_CONSTRAINED_INITIAL_GUESS
-                self.qp.init(H, g, A, b, C, l, u)
-                self.qp.solve()
-                self.qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT
-                self._initialized = True
-            else:
+            x = None
+            if self._initialized:
                 self.qp.update(H, g, A, b, C, l, u)
                 self.qp.solve()
+                x = self._result()
+                if x is None:
+                    self.cold_retries += 1
+            if x is None:
+                self._cold(H, g, A, b, C, l, u)
+                x = self._result()
         except (RuntimeError, ValueError):
-            self._initialized = False
-            return self.x, False
-        ok = self.qp.results.info.status == self._solved_status
-        x = self.qp.results.x
-        if not ok or not np.all(np.isfinite(x)):
+            x = None
+        if x is None:
             self._initialized = False
             return self.x, False
         self.x = x.copy()
@@ -130,7 +144,7 @@ class OSQPBackend(QPBackend):
                 self.solver.setup(self._P, g, self._A, self._lb, self._ub, **self._settings)
             else:
                 self.solver.update(Px=px, Ax=ax, q=g, l=self._lb, u=self._ub)
-            res = self.solver.solve()
+            res = self.solver.solve(raise_error=False)
         except (RuntimeError, ValueError):
             self.solver = None
             return self.x, False
@@ -181,8 +195,14 @@ class DAQPBackend(QPBackend):
 
 
 class QuadprogBackend(QPBackend):
-    """quadprog (Goldfarb-Idnani, exact): C^T x >= b form, equalities first; one-sided rows of
-    l <= C x <= u become one row, two-sided rows two. The row selection is fixed on the first call."""
+    """quadprog (Goldfarb-Idnani, exact): C^T x >= b form, equalities first. Rows of
+    l <= C x <= u with l = u join the equalities (two opposite inequalities would be degenerate),
+    the others give one row per finite bound, relaxed by ``slack`` so that pairs of rows that pin a
+    variable together with an equality (friction rows of a point whose normal force is fixed at 0)
+    are not active at once: Goldfarb-Idnani gives up on linearly dependent active sets.
+    quadprog keeps no state, so the split may change between calls."""
+
+    slack = 1e-9
 
     name = "quadprog"
 
@@ -191,18 +211,15 @@ class QuadprogBackend(QPBackend):
         import quadprog
 
         self._quadprog = quadprog
-        self._upper = None
-        self._lower = None
 
     def solve(self, H, g, A, b, C, l, u):
-        if self._upper is None:
-            self._upper = np.flatnonzero(np.isfinite(u))
-            self._lower = np.flatnonzero(np.isfinite(l))
-        up, lo = self._upper, self._lower
-        cq = np.vstack([A, -C[up], C[lo]])
-        bq = np.concatenate([b, -u[up], l[lo]])
+        fixed = l == u
+        up = np.flatnonzero(np.isfinite(u) & ~fixed)
+        lo = np.flatnonzero(np.isfinite(l) & ~fixed)
+        cq = np.vstack([A, C[fixed], -C[up], C[lo]])
+        bq = np.concatenate([b, l[fixed], -u[up] - self.slack, l[lo] - self.slack])
         try:
-            x = self._quadprog.solve_qp(H, -g, cq.T, bq, self.n_eq)[0]
+            x = self._quadprog.solve_qp(H, -g, cq.T, bq, self.n_eq + int(fixed.sum()))[0]
         except ValueError:
             return self.x, False
         if not np.all(np.isfinite(x)):

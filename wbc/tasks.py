@@ -17,19 +17,23 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
+import pinocchio as pin
 
 from wbc.kinematics import ANKLE_FRAMES, SOLE_FRAMES
 
 
 def _vec(value, dim: int, label: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (dim,)).copy()
-    return arr
+    """A scalar or a dim-vector as a float array of dim entries; ValueError naming ``label``."""
+    arr = np.asarray(value, dtype=float)
+    if arr.size not in (1, dim):
+        raise ValueError(f"task {label}: expected a scalar or {dim} values, got {arr.size}")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"task {label}: values must be finite and non-negative, got {arr}")
+    return np.broadcast_to(arr.ravel() if arr.size == dim else arr.reshape(()), (dim,)).copy()
 
 
 def _log3(rot: np.ndarray) -> np.ndarray:
     """Rotation vector of a rotation matrix (rad)."""
-    import pinocchio as pin
-
     return pin.log3(rot)
 
 
@@ -45,9 +49,9 @@ class Task(ABC):
 
     def __init__(self, name: str, weight, kp=0.0, kd=0.0):
         self.name = name
-        self.weight = _vec(weight, self.dim, "weight")
-        self.kp = _vec(kp, self.dim, "kp")
-        self.kd = _vec(kd, self.dim, "kd")
+        self.weight = _vec(weight, self.dim, f"{name}.weight")
+        self.kp = _vec(kp, self.dim, f"{name}.kp")
+        self.kd = _vec(kd, self.dim, f"{name}.kd")
         self.xdot_des = np.zeros(self.dim)
         self.a_ff = np.zeros(self.dim)
 

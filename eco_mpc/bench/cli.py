@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 from eco_mpc.config import ConfigError, apply_overrides, load_yaml
 
@@ -65,6 +66,20 @@ def _check_common(args) -> None:
         import_dask()
 
 
+def _interruptible(command):
+    """Ctrl-C ends a sweep with a hint instead of a traceback; the cases recorded so far are kept."""
+
+    def run(args) -> int:
+        try:
+            return command(args)
+        except KeyboardInterrupt:
+            print(f"eco-mpc bench: interrupted; the finished cases are in {args.out}: rerun with --resume",
+                  file=sys.stderr)
+            return 130
+
+    return run
+
+
 def cmd_energy(args) -> int:
     from eco_mpc.bench.controllers import split_specs
     from eco_mpc.bench.energy_bench import run_energy_bench
@@ -121,7 +136,7 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="base seed; run k uses a seed hashed from (seed, k)")
     p.add_argument("--no-report", action="store_true", help="energy.csv only: no energy.md, no plots")
     _add_common(p)
-    p.set_defaults(func=cmd_energy)
+    p.set_defaults(func=_interruptible(cmd_energy))
 
     p = bsub.add_parser("push", help="largest push survived per direction, duration and gait timing")
     p.add_argument("--controller", default="mpc", help="mpc, stand, policy:PATH or py:MODULE:FACTORY")
@@ -139,5 +154,5 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of every probe")
     p.add_argument("--no-report", action="store_true", help="push.csv and replays only: no push.md, no polar plot")
     _add_common(p)
-    p.set_defaults(func=cmd_push)
+    p.set_defaults(func=_interruptible(cmd_push))
     return bench

@@ -48,3 +48,13 @@ def split_specs(text: str) -> list[str]:
     if len(set(specs)) != len(specs):
         raise ValueError(f"controller list {text!r} names a controller twice")
     return specs
+
+
+def check_controllers(specs, options: dict | None = None) -> None:
+    """Build each controller once before a sweep, so that a bad spec or option is one clear error
+    instead of a sweep of failed cases. Errors raised while running stay per-case results."""
+    for spec in specs:
+        try:
+            build_controller(spec, options)
+        except Exception as exc:  # noqa: BLE001 - re-raised with the spec named
+            raise ValueError(f"controller {spec!r} cannot be built: {type(exc).__name__}: {exc}") from exc

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from eco_mpc.bench.cases import BenchSetup, EnergyCase, energy_grid
-from eco_mpc.bench.controllers import build_controller, controller_identity
+from eco_mpc.bench.controllers import build_controller, check_controllers, controller_identity
 from eco_mpc.bench.executor import run_cases
 from eco_mpc.bench.gait import count_touchdowns
 from eco_mpc.bench.plant import configs, model_mass_kg
@@ -106,6 +106,7 @@ def run_energy_bench(controllers, speeds, runs: int, duration_s: float, settle_s
         raise ValueError(f"--settle {settle_s} s must be in [0, 3600]")
     out = Path(out_dir)
     cases = energy_grid(controllers, speeds, runs, duration_s, settle_s, base_seed, setup)
+    check_controllers(controllers, cases[0].setup.controller_options)
     store = ResultStore(out, "energy", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite)
     todo = [c for c in cases if not store.done(c.id, retry_failed)]
     bar = Progress(len(cases), len(cases) - len(todo), "energy", enabled=progress)

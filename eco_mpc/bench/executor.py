@@ -68,7 +68,8 @@ def run_cases(task, cases, on_result, workers: int = 1, backend: str = "local",
         for case in cases:
             on_result(case, call_safely(task, case))
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=_pool_context()) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=_pool_context())
+        try:
             futures = {pool.submit(call_safely, task, c): c for c in cases}
             for fut in as_completed(futures):
                 case = futures[fut]
@@ -77,6 +78,11 @@ def run_cases(task, cases, on_result, workers: int = 1, backend: str = "local",
                 except Exception as exc:  # noqa: BLE001 - a dead worker fails its case only
                     result = failure(case, f"worker error: {type(exc).__name__}: {exc}")
                 on_result(case, result)
+        except BaseException:
+            # interrupted (Ctrl-C) or on_result failed: drop the queued cases instead of running them
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
 
 
 def _run_dask(task, cases, on_result, workers: int, scheduler: str | None) -> None:

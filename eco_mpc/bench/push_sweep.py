@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import shutil
 import time
 from pathlib import Path
 
 from eco_mpc.bench.bisection import bisect_max_force
 from eco_mpc.bench.cases import BenchSetup, PushCase, push_grid
-from eco_mpc.bench.controllers import build_controller, controller_identity
+from eco_mpc.bench.controllers import build_controller, check_controllers, controller_identity
 from eco_mpc.bench.executor import run_cases
 from eco_mpc.bench.lip_bound import LipBoundConfig, lip_push_bound, side_label, swing_frame_direction
 from eco_mpc.bench.plant import configs, model_mass_kg
@@ -84,7 +85,7 @@ def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeO
     except _WindowOver:
         return ProbeOutcome(True, None, trigger, None)
     except _NoLiftOff:
-        what = "a 'double_stance' push time" if case.timing == "double_stance" else f"a {case.timing} foot lift-off"
+        what = "double-stance push time" if case.timing == "double_stance" else f"{case.timing}-foot lift-off"
         return ProbeOutcome(False, f"no lift-off: no {what} seen within {case.max_wait_s:g} s after the "
                             f"{case.settle_s:g} s settle time", trigger, None)
     s = result.summary
@@ -110,7 +111,6 @@ def lip_columns(direction_deg: float, stance_side: str | None, phase: float, sin
     cfg = LipBoundConfig(mass_kg=mass_kg) if mass_kg else LipBoundConfig()
     if stance_side is None:
         # both feet down: the foot on the push side can step out, as toward a swing side
-        import math
         a = math.radians(direction_deg)
         d = math.degrees(math.atan2(abs(math.sin(a)), math.cos(a)))
     else:
@@ -210,6 +210,7 @@ def run_push_sweep(controller: str, out_dir, n_directions: int = 8, durations=(0
     out = Path(out_dir)
     cases = push_grid(controller, n_directions, durations, timings, phases, speed, seed, settle_s, survive_s,
                       max_force_n, resolution_n, max_wait_s, setup)
+    check_controllers([controller], cases[0].setup.controller_options if cases else None)
     store = ResultStore(out, "push", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite)
     todo = [c for c in cases if not store.done(c.id, retry_failed)]
     bar = Progress(len(cases), len(cases) - len(todo), "push", enabled=progress)

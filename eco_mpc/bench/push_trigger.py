@@ -6,15 +6,16 @@ Timing 'left' / 'right': the first lift-off of that foot from double stance afte
 seen so far (a lift-off before any full step was seen is skipped: the next one is used).
 Timing 'double_stance': at the first sample at or after ``settle_s`` (both feet down for a controller
 that stands). The direction is in the heading frame at the push (0 deg forward, 90 deg left).
+A lift-off counts once confirmed (GaitTracker.min_lift_s, 5 ms), so a phase-0 push starts 5 ms after it.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from eco_mpc.bench.gait import GaitTracker
 from eco_mpc.runner import yaw_of
 from eco_mpc.simulator import Push
-
-import numpy as np
 
 
 class LiftOffPushTrigger:
@@ -23,7 +24,8 @@ class LiftOffPushTrigger:
         if timing not in ("left", "right", "double_stance"):
             raise ValueError(f"timing {timing!r} must be 'left', 'right' or 'double_stance'")
         self.timing, self.settle_s, self.phase = timing, float(settle_s), float(phase)
-        self.direction_deg, self.duration_s, self.magnitude_n = float(direction_deg), float(duration_s), float(magnitude_n)
+        self.direction_deg = float(direction_deg)
+        self.duration_s, self.magnitude_n = float(duration_s), float(magnitude_n)
         self.tracker = GaitTracker()
         self.lift_t: float | None = None
         self.fire_at: float | None = None

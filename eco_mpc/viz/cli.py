@@ -10,6 +10,13 @@ Modes:
   ``--hold`` seconds; ``--loop`` repeats the case(s) until Ctrl-C.
 * ``--screenshot PNG``: draws the frame at ``--start`` (default: the first) and writes it as a PNG through
   headless Chromium, then exits. For a sweep each case gets its own file, PNG's stem + '_' + case name.
+
+What is drawn: the robot's MuJoCo geoms; green arrows = floor forces on the toe/heel points (5 mm/N);
+magenta arrow = the push while it acts, ending at the pelvis (10 mm/N); gold sphere = CoM, cyan sphere =
+DCM (c + c_dot/omega, omega = sqrt(9.81/0.365) 1/s), each with a disc below it on the floor; blue/red foot
+marks = left/right footsteps, actual ones (from the contact flags) appearing at touchdown, translucent
+ones = planned, read from footsteps.json or plan.npz in the run directory when present (formats in
+eco_mpc.viz.footsteps). The label over the robot (also printed) names the case, its push and its outcome.
 """
 
 from __future__ import annotations

@@ -91,7 +91,8 @@ def _from_records(records, source: str) -> list[Footstep]:
     for i, r in enumerate(records):
         if not isinstance(r, dict) or not {"side", "x", "y"} <= set(r):
             raise ValueError(f"{source}[{i}]: a footstep needs 'side', 'x', 'y' (and optionally 'yaw', 't')")
-        out.append(Footstep(str(r["side"]), float(r["x"]), float(r["y"]), float(r.get("yaw", 0.0)),
+        side = {"left": "l", "right": "r"}.get(str(r["side"]), str(r["side"]))
+        out.append(Footstep(side, float(r["x"]), float(r["y"]), float(r.get("yaw", 0.0)),
                             float(r.get("t", float("nan")))))
     return out
 

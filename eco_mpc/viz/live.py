@@ -1,13 +1,16 @@
 """Live meshcat view of a running simulation: robot, contact forces, push arrow, CoM and DCM.
 
-``LiveViewer.on_step(state)`` is meant to be called after every physics step; it redraws at most
-``fps`` times per wall-clock second and returns at once otherwise. The DCM uses the CoM velocity
-differenced between two drawn frames (simulated time), xi = c_xy + c_dot_xy / omega.
+``LiveViewer.on_step(state)`` is meant to be called after every physics step. At most ``fps`` times per
+wall-clock second it hands the state to a drawing thread and returns at once; the thread does the
+kinematics and talks to the server, so the simulation does not wait for the viewer (a state that arrives
+while the previous one is still being drawn replaces it). The DCM uses the CoM velocity differenced
+between two drawn frames (simulated time), xi = c_xy + c_dot_xy / omega.
 """
 
 from __future__ import annotations
 
 import atexit
+import threading
 import time
 
 import numpy as np
@@ -24,11 +27,14 @@ class LiveViewer:
 
     port: web port (None: first free from 7000). fps: redraw rate cap (Hz, in [1, 120]). pushes: the
     run's simulator.Push list, drawn as an arrow while each acts (``on_step`` may also be given the push
-    force directly). The server stops at ``close()``, at interpreter exit, or when this process dies.
+    force directly). realtime: hold a simulation that runs faster than real time back to real time
+    (on_step sleeps), so that the motion is watchable. The server stops at ``close()``, at interpreter
+    exit, or when this process dies.
     """
 
     def __init__(self, port: int | None = None, fps: float = 30.0, pushes=None, force_scale: float = 0.005,
-                 push_scale: float = 0.01, server: MeshcatServer | None = None, quiet: bool = False):
+                 push_scale: float = 0.01, server: MeshcatServer | None = None, quiet: bool = False,
+                 realtime: bool = True):
         self.config = ViewConfig(fps=fps, force_scale=force_scale, push_scale=push_scale)
         self.pushes = list(pushes or [])
         self._own_server = server is None
@@ -39,7 +45,13 @@ class LiveViewer:
         self._last_wall = -np.inf
         self._last_com: tuple[float, np.ndarray] | None = None
         self._closed = False
+        self.realtime = realtime
+        self._clock: tuple[float, float] | None = None  # (sim time, wall time) of the pacing reference
         self._draw_static()
+        self._pending = None
+        self._wake = threading.Condition()
+        self._worker = threading.Thread(target=self._draw_loop, name="eco-mpc-live-viewer", daemon=True)
+        self._worker.start()
         if not quiet:
             print(f"eco-mpc: live view at {self.server.web_url}")
         atexit.register(self.close)
@@ -50,6 +62,7 @@ class LiveViewer:
 
     def _draw_static(self) -> None:
         vis = self.vis
+        ov.add_floor(vis)
         self.scene.add_to(vis)
         for path in ov.CONTACT_ARROWS:
             ov.add_arrow(vis, path, ov.CONTACT_COLOUR)
@@ -65,15 +78,46 @@ class LiveViewer:
         return f
 
     def on_step(self, state: RobotState, push_force=None) -> bool:
-        """Redraw if 1/fps wall seconds have passed since the last drawing; True when it drew."""
+        """Queue ``state`` for drawing if 1/fps wall seconds have passed since the last; True if queued."""
         if self._closed:
             return False
+        if self.realtime:
+            self._pace(state.t)
         now = time.perf_counter()
         if now - self._last_wall < 1.0 / self.config.fps:
             return False
         self._last_wall = now
-        self.draw(state, self.push_force(state.t) if push_force is None else np.asarray(push_force, float))
+        push = self.push_force(state.t) if push_force is None else np.asarray(push_force, dtype=float)
+        with self._wake:
+            self._pending = (state, push)
+            self._wake.notify()
         return True
+
+    def _pace(self, t: float) -> None:
+        now = time.perf_counter()
+        if self._clock is None or t < self._clock[0]:  # first state, or a new run from an earlier time
+            self._clock = (t, now)
+            return
+        ahead = (t - self._clock[0]) - (now - self._clock[1])
+        if ahead > 0.002:
+            time.sleep(ahead)
+
+    def _draw_loop(self) -> None:
+        while True:
+            with self._wake:
+                while self._pending is None and not self._closed:
+                    self._wake.wait()
+                if self._pending is None:  # closed and nothing left to draw
+                    return
+                state, push = self._pending
+                self._pending = None
+            try:
+                self.draw(state, push)
+            except Exception as exc:  # a dead server must not stop the simulation
+                print(f"eco-mpc: live view stopped: {exc}")
+                with self._wake:
+                    self._closed = True
+                return
 
     def draw(self, state: RobotState, push_force: np.ndarray) -> None:
         """Draw one state now (no throttling)."""
@@ -99,10 +143,14 @@ class LiveViewer:
         self.frames_drawn += 1
 
     def close(self) -> None:
-        """Stop the server (idempotent)."""
-        if self._closed:
+        """Draw the last queued state, stop the drawing thread and the server (idempotent)."""
+        with self._wake:
+            already = self._closed and not self._worker.is_alive()
+            self._closed = True
+            self._wake.notify()
+        if already and self.server.proc is None:
             return
-        self._closed = True
+        self._worker.join(timeout=5.0)
         if self._own_server:
             self.server.stop()
 

@@ -207,3 +207,34 @@ def setup_camera(vis, base_xy=(0.0, 0.0)) -> None:
     # the camera node lives in meshcat's y-up 'rotated' frame: world (x, y, z) -> (x, z, -y)
     vis[f"{CAMERA_RIG}/rotated/<object>"].set_property("position", [float(off[0]), float(off[2]), float(-off[1])])
     vis[CAMERA_RIG].set_transform(camera_rig_pose(base_xy).matrix())
+
+
+FLOOR_PATH = "floor"
+FLOOR_SIZE_M = 10.0
+FLOOR_TILE_M = 0.25
+
+
+def checker_png(pixels: int = 64) -> bytes:
+    """A 2 x 2 light/dark grey checker PNG (one texture repeat = two floor tiles per side)."""
+    from PIL import Image
+
+    half = pixels // 2
+    img = Image.new("RGB", (pixels, pixels), (170, 176, 182))
+    dark = Image.new("RGB", (half, half), (138, 144, 152))
+    img.paste(dark, (0, 0))
+    img.paste(dark, (half, half))
+    buf = io.BytesIO()
+    img.save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def add_floor(vis) -> None:
+    """A checkered floor (tiles of FLOOR_TILE_M) with its top face at z = 0, in place of meshcat's grid."""
+    import meshcat.geometry as mg
+
+    repeats = FLOOR_SIZE_M / (2 * FLOOR_TILE_M)
+    texture = mg.ImageTexture(image=mg.PngImage(checker_png()), wrap=[1000, 1000], repeat=[repeats, repeats])
+    vis[FLOOR_PATH].set_object(mg.Box([FLOOR_SIZE_M, FLOOR_SIZE_M, 0.01]),
+                               mg.MeshLambertMaterial(color=0xffffff, map=texture))
+    vis[FLOOR_PATH].set_transform(pose_matrix(np.array([0.0, 0.0, -0.005]), np.eye(3)))
+    vis["/Grid"].set_property("visible", False)

@@ -28,6 +28,7 @@ class ReplayPainter:
         vis = self.vis
         vis[ROBOT_PATH].delete()
         vis[ov.OVERLAY_PATH].delete()
+        ov.add_floor(vis)
         self.scene.add_to(vis)
         for path in ov.CONTACT_ARROWS:
             ov.add_arrow(vis, path, ov.CONTACT_COLOUR)

@@ -1,6 +1,8 @@
 """Reading run directories for replay: one run (summary.json + trajectory.npz) or a sweep of them.
 
-A sweep directory holds one sub-folder per case, each a run directory; cases play in sorted folder order.
+A sweep directory holds run directories as sub-folders, or as sub-folders of its sub-folders (a push
+sweep keeps them in ``replays/``); cases play in sorted path order. A case may carry a ``replay.json``
+naming it (force_n, direction_deg, duration_s, timing), which its label then shows.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ class RunData:
     path: Path
     summary: dict
     trajectory: dict = field(repr=False)
+    meta: dict = field(default_factory=dict)
 
     @property
     def t(self) -> np.ndarray:
@@ -33,7 +36,7 @@ class RunData:
 
     @property
     def label(self) -> str:
-        return case_label(self.summary, self.path.name)
+        return case_label(self.summary, self.path.name, self.meta)
 
 
 def is_run_dir(path: Path) -> bool:
@@ -71,7 +74,14 @@ def load_run(path) -> RunData:
             summary = json.loads(sj.read_text())
         except json.JSONDecodeError as exc:
             raise RunDirError(f"malformed {sj}: {exc}") from exc
-    return RunData(p, summary, traj)
+    meta = {}
+    rj = p / "replay.json"
+    if rj.is_file():
+        try:
+            meta = json.loads(rj.read_text())
+        except json.JSONDecodeError as exc:
+            raise RunDirError(f"malformed {rj}: {exc}") from exc
+    return RunData(p, summary, traj, meta if isinstance(meta, dict) else {})
 
 
 def run_dirs(path) -> list[Path]:
@@ -83,21 +93,33 @@ def run_dirs(path) -> list[Path]:
         raise RunDirError(f"not a directory: {p}")
     if is_run_dir(p):
         return [p]
-    cases = sorted(c for c in p.iterdir() if c.is_dir() and is_run_dir(c))
+    cases = sorted(c for c in list(p.glob("*/")) + list(p.glob("*/*/"))
+                   if c.is_dir() and not c.name.endswith(".tmp") and is_run_dir(c))
     if not cases:
         raise RunDirError(f"{p} holds neither trajectory.npz nor case folders with one")
     return cases
 
 
-def case_label(summary: dict, name: str = "") -> str:
-    """A one-line label of a case from its summary: name, push (force, direction, duration, timing), fell.
+_META_FIELDS = (("force_n", "force", "N", 1.0), ("direction_deg", "direction", "deg", 1.0),
+                ("duration_s", "pulse", "ms", 1000.0), ("timing", "timing", "", 1.0))
 
-    Sweep fields ``force``/``direction``/``duration``/``timing`` are used when present; otherwise the
-    recorded ``pushes`` list (start_s, duration_s, force) is summarised.
+
+def case_label(summary: dict, name: str = "", meta: dict | None = None) -> str:
+    """A one-line label of a case: name, push (force, direction, duration, timing), fell or stood.
+
+    The push comes from ``meta`` (a sweep's replay.json: force_n, direction_deg, duration_s, timing) when
+    given, else from sweep fields ``force``/``direction``/``duration``/``timing`` in the summary, else from
+    the summary's recorded ``pushes`` list (start_s, duration_s, force).
     """
     parts = [name] if name else []
+    meta = meta or {}
     named = [(k, summary[k]) for k in ("force", "direction", "duration", "timing") if summary.get(k) is not None]
-    if named:
+    from_meta = [(label, meta[k], unit, scale) for k, label, unit, scale in _META_FIELDS if meta.get(k) is not None]
+    if from_meta:
+        for label, v, unit, scale in from_meta:
+            v = v * scale if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+            parts.append(f"{label} {_fmt(v)}" + (f" {unit}" if unit else ""))
+    elif named:
         parts += [f"{k} {_fmt(v)}" for k, v in named]
     else:
         for push in summary.get("pushes") or []:
@@ -112,4 +134,4 @@ def case_label(summary: dict, name: str = "") -> str:
 
 
 def _fmt(v) -> str:
-    return f"{v:g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+    return f"{v:.4g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)

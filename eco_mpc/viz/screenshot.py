@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -32,12 +33,37 @@ def find_chromium() -> str | None:
 
 
 def screenshot(url: str, png_path, width: int = 800, height: int = 600, settle_ms: int = 1500,
-               timeout_s: float = 60.0) -> Path:
+               timeout_s: float = 15.0, attempts: int = 2) -> Path:
     """Load ``url`` in headless Chromium and write a ``width`` x ``height`` PNG to ``png_path``.
 
     ``settle_ms`` is the virtual time Chromium gives the page (scene download, first renders) before
-    the shot.
+    the shot. A Chromium that has not finished after ``timeout_s`` is killed and started again, up to
+    ``attempts`` times in all (on a loaded machine one start in many can stall).
     """
+    if attempts < 1:
+        raise ValueError(f"attempts={attempts} must be >= 1")
+    for attempt in range(attempts):
+        try:
+            return _screenshot_once(url, png_path, width, height, settle_ms, timeout_s)
+        except _Stalled:
+            if attempt == attempts - 1:
+                raise ScreenshotError(f"Chromium did not finish within {timeout_s} s, {attempts} times") from None
+    raise AssertionError("unreachable")
+
+
+class _Stalled(Exception):
+    pass
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.communicate()
+
+
+def _screenshot_once(url, png_path, width, height, settle_ms, timeout_s) -> Path:
     if not (16 <= width <= 4096 and 16 <= height <= 4096):
         raise ValueError(f"screenshot size {width}x{height} must be within 16..4096 pixels per side")
     if not (0 <= settle_ms <= 60000):
@@ -54,10 +80,17 @@ def screenshot(url: str, png_path, width: int = 800, height: int = 600, settle_m
                "--disable-component-update", "--disable-sync", "--disable-quic", "--no-first-run",
                "--hide-scrollbars", f"--user-data-dir={profile}", f"--window-size={width},{height}",
                f"--virtual-time-budget={settle_ms}", f"--screenshot={out}", url]
+        # its own process group, so that a stalled browser goes with all its helper processes
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                start_new_session=True)
         try:
-            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
-        except subprocess.TimeoutExpired as exc:
-            raise ScreenshotError(f"Chromium did not finish within {timeout_s} s") from exc
+            _, err = proc.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            _kill_group(proc)
+            raise _Stalled() from None
+        finally:
+            if proc.poll() is None:
+                _kill_group(proc)
     if not out.is_file() or out.stat().st_size == 0:
-        raise ScreenshotError(f"Chromium wrote no screenshot (exit {proc.returncode}): {proc.stderr.strip()[-600:]}")
+        raise ScreenshotError(f"Chromium wrote no screenshot (exit {proc.returncode}): {err.strip()[-600:]}")
     return out

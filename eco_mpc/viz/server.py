@@ -12,7 +12,9 @@ import argparse
 import os
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 HOST = "127.0.0.1"
 DEFAULT_WEB_PORT = 7000
@@ -36,6 +38,7 @@ class MeshcatServer:
         self.port = None if port is None else int(port)
         self.start_timeout_s = start_timeout_s
         self.proc: subprocess.Popen | None = None
+        self._log = None
         self.zmq_url: str | None = None
         self.web_url: str | None = None
 
@@ -43,13 +46,22 @@ class MeshcatServer:
         args = [sys.executable, "-u", "-m", "eco_mpc.viz.server", "--parent-pid", str(os.getpid())]
         if self.port is not None:
             args += ["--port", str(self.port)]
-        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # the server's log goes to a file, not a pipe that nobody reads and that could fill up
+        self._log = tempfile.TemporaryFile(mode="w+")
+        # the child imports this package even when it is run from a source tree that is not installed
+        root = str(Path(__file__).resolve().parents[2])
+        env = dict(os.environ)
+        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=self._log, text=True, env=env)
         deadline = time.monotonic() + self.start_timeout_s
         while self.zmq_url is None or self.web_url is None:
             line = self.proc.stdout.readline()
             if not line:
-                err = self.proc.stderr.read() if self.proc.poll() is not None else ""
+                self.proc.wait(timeout=5.0)
+                err = self.log()
                 self.stop()
+                if self.port is not None and "Address already in use" in err:
+                    raise ServerError(f"port {self.port} on {HOST} is in use; pick another with --port")
                 raise ServerError(f"the meshcat server exited before it was ready: {err.strip()[-800:]}")
             if line.startswith("zmq_url="):
                 self.zmq_url = line.split("=", 1)[1].strip()
@@ -58,17 +70,32 @@ class MeshcatServer:
             if time.monotonic() > deadline:
                 self.stop()
                 raise ServerError(f"the meshcat server did not report its address in {self.start_timeout_s} s")
-        # the child's log goes on stderr; drain nothing more, the pipes are closed at stop()
         return self
+
+    def log(self) -> str:
+        """What the server wrote to its log so far."""
+        if self._log is None:
+            return ""
+        self._log.flush()
+        self._log.seek(0)
+        return self._log.read()
 
     def visualizer(self):
         """A meshcat.Visualizer connected to this server (no second server started)."""
-        import meshcat
-        from meshcat.visualizer import ViewerWindow
+        import contextlib
+        import io
+        import warnings
+
+        with warnings.catch_warnings():
+            # meshcat's server module imports a deprecated pyzmq event loop at import time
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import meshcat
+            from meshcat.visualizer import ViewerWindow
 
         if self.zmq_url is None:
             self.start()
-        window = ViewerWindow(zmq_url=self.zmq_url, start_server=False, server_args=[])
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL; callers print their own
+            window = ViewerWindow(zmq_url=self.zmq_url, start_server=False, server_args=[])
         return meshcat.Visualizer(window=window)
 
     def stop(self) -> None:
@@ -82,9 +109,11 @@ class MeshcatServer:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait(timeout=3.0)
-        for stream in (proc.stdout, proc.stderr):
-            if stream is not None:
-                stream.close()
+        if proc.stdout is not None:
+            proc.stdout.close()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
 
     def __enter__(self) -> "MeshcatServer":
         return self.start() if self.proc is None else self
@@ -94,9 +123,14 @@ class MeshcatServer:
 
 
 def _serve(port: int | None, parent_pid: int | None) -> None:
+    import warnings
+
     import tornado.ioloop
     import tornado.web
-    from meshcat.servers import zmqserver as zs
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from meshcat.servers import zmqserver as zs
 
     class LoopbackApp(tornado.web.Application):
         def listen(self, port, address="", **kwargs):  # noqa: D401 - tornado's signature

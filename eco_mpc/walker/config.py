@@ -33,6 +33,9 @@ class WalkerConfig:
         the CoM's mean velocity over the last step in the heading frame. It removes the steady speed
         error that the swing legs' mass and the QP's CoP choices cause in the LIP's step sizes.
     speed_bias_max: bound on |b| per axis (m/s).
+    heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
+        the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
+        yaw tracking lag does not accumulate into a heading error.
     """
 
     planner: StepPlannerConfig = field(default_factory=StepPlannerConfig)
@@ -49,6 +52,7 @@ class WalkerConfig:
     first_stance: str = "r"
     speed_gain: float = 0.3
     speed_bias_max: float = 0.15
+    heading_gain: float = 0.5
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
 
@@ -64,6 +68,7 @@ class WalkerConfig:
         _in(o, "stand_com_offset_x", self.stand_com_offset_x, -0.05, 0.05)
         _in(o, "speed_gain", self.speed_gain, 0.0, 1.0)
         _in(o, "speed_bias_max", self.speed_bias_max, 0.0, 0.3)
+        _in(o, "heading_gain", self.heading_gain, 0.0, 1.0)
         if self.first_stance not in ("l", "r"):
             raise ValueError(f"{o}.first_stance must be 'l' or 'r', got {self.first_stance!r}")
         if abs(self.planner.z_com - self.com_height) > 1e-9:

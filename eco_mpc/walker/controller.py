@@ -99,7 +99,9 @@ class MPCWalker:
         self.mode_log.append((state.t, BALANCE))
         self.command = np.zeros(3)
         self.speed_bias = np.zeros(2)
+        self.heading_ref = 0.0
         self._tick = 0
+        self._t_last = state.t
         q, v = self.robot.from_state(state)
         self._estimate(q, v)
         self.xi = self.dcm_meas.copy()
@@ -145,6 +147,9 @@ class MPCWalker:
         self._estimate(q, v)
         a = self.cfg.dcm_filter
         self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
+        if self.mode == WALK:
+            self.heading_ref += self.command[2] * (t - self._t_last)
+        self._t_last = t
         if self.mode == BALANCE:
             targets = self._balance(state, t)
         elif self.mode == SHIFT:
@@ -189,6 +194,7 @@ class MPCWalker:
         self.stance = side
         self.command = self.cfg.command_filter * self.command_target
         heading = self.foot_yaw[side]
+        self.heading_ref = heading
         self._shift_from = self.com[:2].copy()
         self._shift_to = self.planner.nominal_dcm(self.ankle[side][:2], side, 0.0, heading, tuple(self.command))
         self._shift_t0 = t
@@ -245,7 +251,10 @@ class MPCWalker:
         self._begin_step(t, side)
 
     def _plan_command(self) -> tuple:
-        return (self.command[0] + self.speed_bias[0], self.command[1] + self.speed_bias[1], self.command[2])
+        cfg = self.cfg
+        heading_error = math.remainder(self.heading_ref - self.heading, math.tau)
+        yaw_rate = self.command[2] + cfg.heading_gain * heading_error / cfg.planner.step_time
+        return (self.command[0] + self.speed_bias[0], self.command[1] + self.speed_bias[1], yaw_rate)
 
     def _update_speed_bias(self, t: float) -> None:
         """Integral step-to-step speed feedback (see WalkerConfig.speed_gain)."""

@@ -42,7 +42,8 @@ class P3O(ConstrainedPPO):
         shift = torch.tensor(shift, dtype=surr.dtype, device=surr.device)
         kappa = torch.tensor(self.kappa, dtype=surr.dtype, device=surr.device)
         penalty = (kappa * torch.relu(surr + shift)).sum()
-        return reward_loss + penalty, {"loss/reward_surrogate": float(reward_loss.detach()), "loss/penalty": float(penalty.detach())}
+        info = {"loss/reward_surrogate": float(reward_loss.detach()), "loss/penalty": float(penalty.detach())}
+        return reward_loss + penalty, info
 
     def extra_metrics(self) -> dict[str, float]:
         return {f"kappa/{n}": k for n, k in zip(self.constraint_names, self.kappa)}

@@ -114,8 +114,9 @@ class PPO:
         with torch.no_grad():
             dist = self.actor_critic.distribution(obs)
             actions = dist.sample()
+            # copies: vectorized envs often overwrite their observation buffers in place on step()
             self._pending = {
-                "observations": obs, "critic_observations": critic_obs, "actions": actions,
+                "observations": obs.clone(), "critic_observations": critic_obs.clone(), "actions": actions,
                 "values": self.actor_critic.evaluate(critic_obs),
                 "actions_log_prob": dist.log_prob(actions).sum(-1),
                 "action_mean": dist.mean, "action_sigma": dist.stddev,
@@ -294,6 +295,8 @@ class PPO:
             "algorithm": self.name,
             "variant": self.variant(),
             "model_state_dict": self.actor_critic.state_dict(),
+            "architecture": (self.actor_critic.architecture()
+                             if hasattr(self.actor_critic, "architecture") else None),
             "optimizer_state_dict": self.optimizer.state_dict(),
             "learning_rate": self.learning_rate,
             "iteration": self.iteration,
@@ -303,6 +306,8 @@ class PPO:
         }
 
     def load_state_dict(self, state: dict, load_optimizer: bool = True) -> None:
+        """Restore a :meth:`state_dict`. The episode cost tracker is restored only if
+        :meth:`init_storage` was called first (resuming training); the rest always is."""
         if state.get("algorithm") != self.name:
             raise ValueError(f"checkpoint is for algorithm {state.get('algorithm')!r}, this is {self.name!r}")
         self.actor_critic.load_state_dict(state["model_state_dict"])

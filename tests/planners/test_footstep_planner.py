@@ -178,6 +178,7 @@ def test_failed_solve_falls_back_to_previous_plan():
     assert bad.stats.n_failures == 3 and bad.stats.n_solved == 0
 
 
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning", "ignore:Converted matrix")
 @pytest.mark.parametrize("solver", ["quadprog", "proxqp", "proxqp_warm", "osqp", "qpsolvers:daqp",
                                     "qpsolvers:quadprog", "qpsolvers:proxqp", "qpsolvers:osqp"])
 def test_back_ends_agree(solver):

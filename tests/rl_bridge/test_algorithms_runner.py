@@ -81,7 +81,7 @@ def test_checkpoint_round_trip_continues_identically(name):
     torch.save(a.state_dict(), buf)
     buf.seek(0)
     b = build(name, **kwargs)
-    b.load_state_dict(torch.load(buf, weights_only=False))
+    b.load_state_dict(torch.load(buf, weights_only=True))
     assert set(b.state_dict()["model_state_dict"]) == set(a.actor_critic.state_dict())
     results = []
     for alg in (a, b):
@@ -163,3 +163,26 @@ def test_call_order_and_shape_errors():
     fresh = make_algorithm("ppo", ActorCritic(OBS, CRITIC_OBS, ACT, (8,), (8,)), AlgorithmConfig())
     with pytest.raises(RuntimeError, match="init_storage"):
         fresh.act(torch.zeros(N, OBS), torch.zeros(N, CRITIC_OBS))
+
+
+def test_eco_sized_ppo_lagrangian_iteration_and_checkpoint_layout():
+    torch.manual_seed(0)
+    ac = ActorCritic(600, 195, 10)  # ECO sizes: 600 -> 512 -> 256 -> 128 -> 10, critic 195 -> 768 -> ...
+    cfg = AlgorithmConfig(costs=CostConfig(names=("energy",), limits=(2.5,)),
+                          mirror=MirrorConfig(mode="constraint", limit=0.05))
+    alg = make_algorithm("ppo_lag", ac, cfg, mirror_obs=neg, mirror_action=neg)
+    alg.init_storage(6, 3, (600,), (195,), (10,))
+    for t in range(3):
+        obs, critic_obs = torch.randn(6, 600), torch.randn(6, 195)
+        a = alg.act(obs, critic_obs)
+        alg.process_env_step(torch.ones(6), a.abs().sum(-1, keepdim=True), torch.zeros(6), torch.zeros(6))
+    alg.compute_returns(torch.randn(6, 195))
+    metrics = alg.update()
+    # Adam on -lambda (J - d): the first step is +lr for a violated constraint, and 0 (projected) otherwise
+    expected_energy = 1e-3 if metrics["J/energy"] > 2.5 else 0.0
+    assert metrics["lambda/energy"] == pytest.approx(expected_energy, abs=1e-9)
+    state = alg.state_dict()
+    assert {"actor.0.weight", "actor.6.bias", "critic.0.weight", "std"} <= set(state["model_state_dict"])
+    assert state["architecture"]["actor_hidden"] == [512, 256, 128]
+    assert state["variant"]["algorithm"] == "ppo_lag"
+    assert set(state["algorithm_state"]["multipliers"]) == {"energy", "mirror"}

@@ -58,7 +58,8 @@ def test_pid_hand_computed():
     assert got == pytest.approx([5.0, 4.0, 2.5, 0.875, 0.0])
     assert m.integral == pytest.approx(0.5)
     m.update(0.0, LIMIT)
-    assert m.integral == 0.0  # the integral is itself kept >= 0
+    m.update(0.0, LIMIT)
+    assert m.integral == 0.0  # 0.5 - 0.5 - 0.5: the integral itself is kept >= 0
 
 
 def test_pid_defaults_match_the_literature():
@@ -81,7 +82,7 @@ def test_state_round_trip_continues_identically(kind):
     torch.save(a.state_dict(), buf)
     buf.seek(0)
     b = make_multiplier(cfg)
-    b.load_state_dict(torch.load(buf, weights_only=False))
+    b.load_state_dict(torch.load(buf, weights_only=True))
     assert b.value == a.value
     assert [b.update(j, LIMIT) for j in (4.0, 0.0)] == [a.update(j, LIMIT) for j in (4.0, 0.0)]
 

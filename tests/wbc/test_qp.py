@@ -91,21 +91,26 @@ def test_torque_envelope_holds_when_a_task_asks_for_more(robot, standing_q):
     assert np.max(g_env @ held.tau_legs - h_env) <= 1e-4
 
 
-def _varied_qp(robot, standing_q, solver):
-    """One QP with every task active and several constraints binding."""
+def _varied_qp(robot, standing_q, solver, contact):
+    """One QP with several constraints binding (a left foot in swing when contact says so)."""
     cfg = WBCConfig(solver=solver, solver_eps=1e-9)
     wbc = WholeBodyController(robot, cfg)
     rng = np.random.default_rng(7)
     q = robot.integrate(standing_q, rng.normal(0.0, 0.02, robot.nv))
     v = rng.normal(0.0, 0.2, robot.nv)
     wbc.kin.update(q, v)
-    t = WBCTargets(contact=np.array([True, True, True, False]), com=wbc.kin.com + [0.02, -0.01, 0.0],
+    t = WBCTargets(contact=np.array(contact), com=wbc.kin.com + [0.02, -0.01, 0.0],
                    posture=bd.POSES["vendor_stance"], com_acc=np.array([3.0, 0.0, 12.0]))
+    if not any(contact[:2]):
+        ankle = wbc.kin.frame_placement("ankle_l").translation
+        t.swing = {"l": SwingTarget(ankle + [0.01, 0.0, 0.02], vel=np.array([0.1, 0.0, 0.2]), yaw=0.05)}
+        t.com_xy_damped_only = True
     return wbc.solve(q, v, t)
 
 
-def test_solver_back_ends_agree(robot, standing_q):
-    sols = {name: _varied_qp(robot, standing_q, name) for name in SOLVERS}
+@pytest.mark.parametrize("contact", [(True, True, True, False), (False, False, True, True)])
+def test_solver_back_ends_agree(robot, standing_q, contact):
+    sols = {name: _varied_qp(robot, standing_q, name, contact) for name in SOLVERS}
     ref = sols["daqp"]
     x_ref = np.concatenate([ref.vdot, ref.forces.ravel()])
     for name, sol in sols.items():
@@ -175,3 +180,34 @@ def test_timing_is_recorded(robot, standing_q):
     s = wbc.stats()
     assert s["ticks"] == 5 and s["solve_time"]["n"] == 5 and s["step_time"]["n"] == 5
     assert 0.0 < s["solve_time"]["median_us"] <= s["step_time"]["max_us"]
+
+
+def test_command_carries_qp_torques_and_optional_joint_pd(robot, standing_q):
+    from eco_mpc.simulator import Simulator
+    from wbc.config import JointFeedbackConfig
+
+    state = Simulator().reset("vendor_stance", seed=0)
+    q, v = robot.from_state(state)
+    plain = WholeBodyController(robot)
+    sol = plain.solve(q, v, _stand_targets(plain, q, v))
+    cmd = plain.command(sol, state)
+    np.testing.assert_array_equal(cmd.tau_ff, sol.tau)
+    assert cmd.kp is None and not cmd.command_arms
+    fb = WholeBodyController(robot, feedback=JointFeedbackConfig(kp=3.0, kd=0.1, leak=0.0, dt=0.001))
+    sol = fb.solve(q, v, _stand_targets(fb, q, v))
+    cmd = fb.command(sol, state)
+    # one tick of integration from the measured state: qdot_des = qdot + vdot dt, q_des = q + qdot_des dt
+    qddot = sol.vdot[robot.v_index]
+    np.testing.assert_allclose(cmd.qdot_des, state.qdot + 0.001 * qddot)
+    np.testing.assert_allclose(cmd.q_des, state.q + 0.001 * cmd.qdot_des)
+    np.testing.assert_array_equal(cmd.kp[:10], 3.0)
+    np.testing.assert_array_equal(cmd.kp[10:], 0.0)
+
+
+def test_task_gains_are_validated():
+    from wbc.tasks import SwingAnklePositionTask
+
+    with pytest.raises(ValueError, match="swing_ankle_l.kp"):
+        SwingAnklePositionTask("l", kp=(1.0, 2.0))
+    with pytest.raises(ValueError, match="side"):
+        SwingAnklePositionTask("x")

@@ -1,0 +1,184 @@
+"""Bench building blocks without simulation: bisection, LIP bound, gait events, case ids, results file."""
+
+import json
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from eco_mpc.bench.bisection import bisect_max_force
+from eco_mpc.bench.cases import EnergyCase, PushCase, case_id, energy_grid, push_grid, seed_for_run
+from eco_mpc.bench.gait import GaitTracker, count_touchdowns
+from eco_mpc.bench.lip_bound import LipBoundConfig, lip_push_bound, side_label, swing_frame_direction
+from eco_mpc.bench.push_trigger import LiftOffPushTrigger
+from eco_mpc.bench.results import ResultsExist, ResultStore, read_csv
+
+
+# ---- bisection -------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("threshold", [0.4, 1.0, 37.5, 137.42, 199.2])
+def test_bisection_finds_threshold_to_one_newton(threshold):
+    calls = []
+
+    def survives(f):
+        calls.append(f)
+        return f <= threshold
+
+    r = bisect_max_force(survives, 200.0, 1.0)
+    assert r.max_survived_n == math.floor(threshold)
+    assert r.first_fail_n == r.max_survived_n + 1
+    assert r.first_fail_n - r.max_survived_n <= 1.0
+    assert r.max_survived_n <= threshold < r.first_fail_n
+    assert not r.at_max_force
+    assert calls[0] == 0.0 and calls[1] == 200.0
+    assert len(calls) <= 2 + math.ceil(math.log2(200))
+    assert [p[0] for p in r.probes] == calls
+
+
+def test_bisection_edges():
+    r = bisect_max_force(lambda f: True, 150.0, 1.0)
+    assert r.at_max_force and r.max_survived_n == 150.0 and r.first_fail_n is None
+    r = bisect_max_force(lambda f: f < 0.0, 150.0, 1.0)  # falls even without a push
+    assert r.max_survived_n == 0.0 and r.first_fail_n == 0.0 and len(r.probes) == 1
+    r = bisect_max_force(lambda f: f <= 12.3, 100.0, 0.5, zero_checked=True)
+    assert r.max_survived_n == 12.0 and r.first_fail_n == 12.5
+    assert r.probes[0][0] == 100.0
+    with pytest.raises(ValueError, match="resolution_n"):
+        bisect_max_force(lambda f: True, 10.0, 0.0)
+    with pytest.raises(ValueError, match="max_force_n"):
+        bisect_max_force(lambda f: True, -1.0, 1.0)
+
+
+# ---- LIP bound -------------------------------------------------------------------------------------
+# omega = sqrt(9.81 / 0.365) = 5.18428 1/s; exp(-0.2 omega) = 0.354568; E = exp(0.24 omega) = 3.470248;
+# nominal lateral DCM lean at lift-off b_y = 0.08 / (E + 1) = 0.0178961 m; m = 4.45 kg, m omega = 23.0700.
+
+def test_lip_bound_hand_computed():
+    cfg = LipBoundConfig()
+    assert cfg.omega == pytest.approx(5.184275, rel=1e-6)
+    # forward at lift-off, standing start: d = (0.20 - 0.05) 0.354568 + 0.05 = 0.103185 m -> 2.38049 N s
+    b = lip_push_bound(0.0, config=cfg)
+    assert b.dcm_margin_m == pytest.approx(0.103185, rel=1e-5)
+    assert b.impulse_ns == pytest.approx(2.38049, rel=1e-5)
+    assert b.velocity_mps == pytest.approx(0.534941, rel=1e-5)
+    # backward: (0.20 - 0.035) 0.354568 + 0.035 = 0.093504 m -> 2.15715 N s
+    assert lip_push_bound(180.0, config=cfg).impulse_ns == pytest.approx(2.15715, rel=1e-5)
+    # toward the swing side: 0.20 x 0.354568 - 0.0178961 = 0.0530175 m -> 1.22312 N s
+    assert lip_push_bound(90.0, config=cfg).impulse_ns == pytest.approx(1.22312, rel=1e-5)
+    # toward the stance side: (0.20 x 0.354568 - 0.04) 0.354568 + 0.0178961 = 0.0288571 m -> 0.665733 N s
+    assert lip_push_bound(270.0, config=cfg).impulse_ns == pytest.approx(0.665733, rel=1e-5)
+    # half-way through a 0.24 s single support: tau = 0.12 s, t_r = 0.08 s, exp(-0.08 omega) = 0.660538,
+    # lean 0.0178961 exp(0.12 omega) = 0.0333419: (0.0309137) 0.660538 + 0.0333419 = 0.0537567 m -> 1.24017 N s
+    assert lip_push_bound(270.0, 0.5, 0.24, config=cfg).impulse_ns == pytest.approx(1.24017, rel=1e-5)
+    # diagonal forward/swing: min(0.103185, 0.0530175) / sin 45 = 0.0749784 m -> 1.72975 N s
+    assert lip_push_bound(45.0, config=cfg).impulse_ns == pytest.approx(1.72975, rel=1e-5)
+    # walking at 0.1 m/s the forward lean 0.024 / (E - 1) = 0.00971562 m costs margin: 2.15635 N s
+    assert lip_push_bound(0.0, speed_mps=0.1, config=cfg).impulse_ns == pytest.approx(2.15635, rel=1e-5)
+    # the bound scales with the mass
+    assert lip_push_bound(0.0, config=LipBoundConfig(mass_kg=8.9)).impulse_ns == pytest.approx(2 * 2.38049, rel=1e-5)
+
+
+def test_lip_bound_stance_side_rises_late_in_step_and_validates():
+    early = lip_push_bound(270.0, 0.0, 0.24).impulse_ns
+    late = lip_push_bound(270.0, 0.75, 0.24).impulse_ns
+    assert late > early
+    with pytest.raises(ValueError, match="phase"):
+        lip_push_bound(0.0, phase=1.5)
+    with pytest.raises(ValueError, match="z_com"):
+        LipBoundConfig(z_com=-1.0)
+
+
+def test_side_labels():
+    # left foot lifting: the right foot is the stance foot, the swing side is +y (left)
+    assert side_label(90.0, "r") == "toward swing"
+    assert side_label(270.0, "r") == "toward stance"
+    assert side_label(90.0, "l") == "toward stance"
+    assert side_label(225.0, "l") == "toward swing"
+    assert side_label(0.0, "l") == side_label(180.0, "r") == "sagittal"
+    assert side_label(90.0, None) == "lateral"
+    assert swing_frame_direction(90.0, "l") == 270.0 and swing_frame_direction(45.0, "r") == 45.0
+
+
+# ---- gait events and the push trigger ---------------------------------------------------------------
+
+def _walk_contacts(dt=0.001, t_end=2.0, double_s=0.06, single_s=0.24):
+    """Synthetic alternating gait starting in double stance; left lifts first."""
+    t = np.arange(0.0, t_end, dt)
+    contact = np.ones((len(t), 4), dtype=bool)
+    period = 2 * (double_s + single_s)
+    for i, ti in enumerate(t):
+        ph = (ti - 0.2) % period if ti >= 0.2 else -1
+        if 0 <= ph - double_s < single_s:
+            contact[i, 0:2] = False  # left swing
+        elif 0 <= ph - (2 * double_s + single_s) < single_s:
+            contact[i, 2:4] = False  # right swing
+    return t, contact
+
+
+def test_gait_tracker_lift_offs_and_single_support():
+    t, contact = _walk_contacts()
+    contact[100, 0:2] = False  # a 1 ms bounce of the left foot early in double stance is no step
+    tr = GaitTracker()
+    events = [e for ti, ci in zip(t, contact) for e in tr.update(float(ti), ci)]
+    lifts = [e for e in events if e.kind == "lift_off"]
+    assert [e.foot for e in lifts[:4]] == ["l", "r", "l", "r"]
+    assert lifts[0].t == pytest.approx(0.26, abs=1.5e-3)
+    assert lifts[1].t == pytest.approx(0.56, abs=1.5e-3)
+    assert tr.single_support_estimate() == pytest.approx(0.24, abs=2e-3)
+    assert count_touchdowns(t, contact) == sum(e.kind == "touchdown" for e in events) >= 5
+
+
+def test_trigger_fires_at_lift_off_and_at_phase():
+    t, contact = _walk_contacts()
+    quat = np.array([1.0, 0.0, 0.0, 0.0])
+    # at phase 0 the push starts once the lift-off is confirmed (min_lift_s = 5 ms after it)
+    for phase, expect in ((0.0, 0.565), (0.5, 0.56 + 0.12)):
+        trig = LiftOffPushTrigger("right", 0.5, phase, 90.0, 0.1, 50.0)
+        pushes = []
+        for ti, ci in zip(t, contact):
+            pushes += trig(SimpleNamespace(t=float(ti), contact=ci, base_quat=quat))
+        assert len(pushes) == 1
+        assert pushes[0].start_s == pytest.approx(expect, abs=2.5e-3)
+        assert pushes[0].force == pytest.approx((0.0, 50.0, 0.0), abs=1e-9)
+        assert trig.stance_side == "l"
+    # never a lift-off: never a push
+    trig = LiftOffPushTrigger("left", 0.1, 0.0, 0.0, 0.1, 50.0)
+    assert not any(trig(SimpleNamespace(t=k * 0.001, contact=np.ones(4, bool), base_quat=quat)) for k in range(500))
+
+
+# ---- cases and results -----------------------------------------------------------------------------
+
+def test_case_ids_and_seeds():
+    assert case_id({"a": 1, "b": [1, 2]}) == case_id({"b": [1, 2], "a": 1})
+    a = EnergyCase("stand", 0.1, 0, 5, 1.0, 0.5)
+    assert a.id == EnergyCase("stand", 0.1, 0, 5, 1.0, 0.5, save_trajectory=True).id
+    assert a.id != EnergyCase("stand", 0.15, 0, 5, 1.0, 0.5).id
+    seeds = [seed_for_run(0, r) for r in range(10)]
+    assert seeds == [seed_for_run(0, r) for r in range(10)] and len(set(seeds)) == 10
+    assert seed_for_run(1, 0) != seed_for_run(0, 0)
+    grid = energy_grid(["stand", "mpc"], [0.1, 0.2], 3, 1.0, 0.5)
+    assert len(grid) == 12 and len({c.id for c in grid}) == 12
+    assert sum(c.save_trajectory for c in grid) == 4
+    pushes = push_grid("mpc", 8, [0.05, 0.1], ["left", "right"], [0.0, 0.5], 0.1, 0, 3, 3, 200, 1, 3)
+    assert len(pushes) == 64 and sorted({p.direction_deg for p in pushes}) == [45.0 * k for k in range(8)]
+    with pytest.raises(ValueError, match="timing"):
+        PushCase("mpc", 0, 0.1, "middle", 0, 0.1, 0, 3, 3, 200, 1, 3)
+
+
+def test_result_store_sorted_atomic_and_resumable(tmp_path):
+    cols = ["case_id", "status", "x"]
+    store = ResultStore(tmp_path, "r", cols, sort_key=lambda r: r["x"])
+    for x in (3, 1, 2):
+        store.add({"case_id": f"c{x}", "status": "ok", "x": x, "extra": {"k": [1, 2]}})
+    assert [r["x"] for r in read_csv(tmp_path / "r.csv")] == ["1", "2", "3"]
+    with pytest.raises(ResultsExist, match="--resume"):
+        ResultStore(tmp_path, "r", cols, sort_key=lambda r: r["x"])
+    # a kill in the middle of a write leaves a torn last line: it is ignored
+    with open(tmp_path / "r.jsonl", "a") as f:
+        f.write(json.dumps({"case_id": "c9", "status": "ok", "x": 9})[:12])
+    again = ResultStore(tmp_path, "r", cols, sort_key=lambda r: r["x"], resume=True)
+    assert sorted(again.rows) == ["c1", "c2", "c3"]
+    assert again.done("c1") and not again.done("c9")
+    fresh = ResultStore(tmp_path, "r", cols, sort_key=lambda r: r["x"], overwrite=True)
+    assert fresh.rows == {} and not (tmp_path / "r.csv").exists()
