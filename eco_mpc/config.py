@@ -49,20 +49,27 @@ def _coerce(value, annotation, where: str):
     return value
 
 
-def build(cls, values: dict | None, where: str = ""):
-    """Instantiate dataclass ``cls`` from a (nested) dict, rejecting unknown keys."""
+def build(cls, values: dict | None, where: str = "", base=None):
+    """Instantiate dataclass ``cls`` from a (nested) dict, rejecting unknown keys.
+
+    Fields not given keep the value of ``base`` (an instance of ``cls``) or else the field's own
+    default, so a nested section inherits its parent's default and only the named fields change.
+    """
     values = dict(values or {})
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - set(fields))
     if unknown:
         raise ConfigError(f"{where or cls.__name__}: unknown field(s) {unknown}; known: {sorted(fields)}")
-    kwargs = {}
+    kwargs = {} if base is None else {name: getattr(base, name) for name in fields if fields[name].init}
     for name, value in values.items():
         ann = hints[name]
         loc = f"{where or cls.__name__}.{name}"
         if dataclasses.is_dataclass(ann):
-            kwargs[name] = build(ann, value, loc)
+            nested_base = kwargs.get(name)
+            if nested_base is None and fields[name].default_factory is not dataclasses.MISSING:
+                nested_base = fields[name].default_factory()
+            kwargs[name] = build(ann, value, loc, nested_base)
         else:
             try:
                 kwargs[name] = _coerce(value, ann, loc)

@@ -14,15 +14,21 @@ import math
 from multiprocessing import Pool
 
 from eco_mpc.runner import CommandEvent, run_controller
-from eco_mpc.simulator import Push
 
 
 def _case(case: dict) -> dict:
+    from eco_mpc.config import apply_overrides
     from eco_mpc.registry import make_controller
 
-    controller = make_controller("mpc")
+    controller = make_controller("mpc", **apply_overrides({}, case.get("overrides", [])))
+    triggers = None
+    if "push" in case:
+        from eco_mpc.bench.push_trigger import LiftOffPushTrigger
+
+        timing, direction = case["push"]
+        triggers = [LiftOffPushTrigger(timing, 5.0, 0.0, direction, 0.1, 10.0)]
     r = run_controller(controller, case["duration"], seed=case.get("seed", 0), commands=case["commands"],
-                       pushes=case.get("pushes"), window_start_s=case.get("window", 5.0), record=False)
+                       push_triggers=triggers, window_start_s=case.get("window", 5.0), record=False)
     s = r.summary
     return {"name": case["name"], "fell": s["fell"], "fall_time_s": s["fall_time_s"],
             "speed": s["mean_speed_mps"], "lateral_drift_m": s["lateral_drift_m"],
@@ -33,7 +39,7 @@ def _case(case: dict) -> dict:
             "command": case.get("vx")}
 
 
-def cases(quick: bool = False) -> list[dict]:
+def cases(quick: bool = False, only: str | None = None) -> list[dict]:
     dur = 8.0 if quick else 20.0
     out = []
     for vx in (0.10, 0.15, 0.20):
@@ -46,11 +52,15 @@ def cases(quick: bool = False) -> list[dict]:
                 "commands": [CommandEvent(0.0, 0.1), CommandEvent(5.0, stop=True), CommandEvent(9.0, 0.1)]})
     out.append({"name": "turn 10 deg/s", "vx": 0.05, "duration": dur,
                 "commands": [CommandEvent(0.0, 0.05, 0.0, math.radians(10.0))]})
-    for name, direction in (("push forward", 0.0), ("push backward", 180.0), ("push left", 90.0),
-                            ("push right", 270.0)):
-        out.append({"name": f"{name} 1 N s", "vx": 0.1, "duration": 10.0,
-                    "commands": [CommandEvent(0.0, 0.1)], "pushes": [Push.from_direction(5.0, 0.1, 10.0, direction)]})
-    return out
+    # 10 N for 0.1 s from the lift-off of a foot (after 5 s of walking); outward = toward the swing side
+    for name, timing, direction in (("forward", "left", 0.0), ("backward", "left", 180.0),
+                                    ("outward (left, at left lift-off)", "left", 90.0),
+                                    ("outward (right, at right lift-off)", "right", 270.0),
+                                    ("inward (right, at left lift-off)", "left", 270.0),
+                                    ("inward (left, at right lift-off)", "right", 90.0)):
+        out.append({"name": f"push {name} 1 N s", "vx": 0.1, "duration": 10.0,
+                    "commands": [CommandEvent(0.0, 0.1)], "push": (timing, direction)})
+    return [c for c in out if only is None or only in c["name"]]
 
 
 def _fmt(v, spec=".3f"):
@@ -61,9 +71,12 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="shorter runs")
+    ap.add_argument("--only", default=None, help="run the cases whose name contains this text")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="walker config override, e.g. --set swing.apex_height=0.02")
     args = ap.parse_args(argv)
     with Pool(args.workers) as pool:
-        rows = pool.map(_case, cases(args.quick))
+        rows = pool.map(_case, [{**c, "overrides": args.set} for c in cases(args.quick, args.only)])
     print("| case | fell | speed m/s | lat drift m | yaw deg (cmd) | mech W | pos W | motor W | CoT | steps | "
           "QP fail | WBC ms med/p99 | RTF |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")

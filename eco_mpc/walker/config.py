@@ -14,6 +14,18 @@ def _in(owner: str, name: str, value: float, lo: float, hi: float) -> None:
         raise ValueError(f"{owner}.{name}={value} is outside [{lo}, {hi}]")
 
 
+def _planner_defaults() -> StepPlannerConfig:
+    # The reference's Ts = 0.24 s (bounds 0.20-0.28) walks, but a slower cadence halves the swing work;
+    # measured at 0.1 m/s: 6.3 W with the reference timing and 3.5 cm apex, 3.0 W with these.
+    return StepPlannerConfig(step_time=0.28, step_time_max=0.34)
+
+
+def _swing_defaults() -> SwingConfig:
+    # 2 cm of clearance on flat ground instead of 3.5 cm: the knee flexion of the swing is most of the
+    # knee's power
+    return SwingConfig(apex_height=0.02)
+
+
 @dataclass
 class WalkerConfig:
     """State machine BALANCE -> SHIFT -> WALK -> (STOPPING) -> BALANCE.
@@ -38,8 +50,8 @@ class WalkerConfig:
         yaw tracking lag does not accumulate into a heading error.
     """
 
-    planner: StepPlannerConfig = field(default_factory=StepPlannerConfig)
-    swing: SwingConfig = field(default_factory=SwingConfig)
+    planner: StepPlannerConfig = field(default_factory=_planner_defaults)
+    swing: SwingConfig = field(default_factory=_swing_defaults)
     wbc: WBCConfig = field(default_factory=WBCConfig)
     feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
     com_height: float = 0.365

@@ -1,0 +1,204 @@
+"""CPU back end: N MjData (one MjModel per env when randomized) stepped at 1 kHz with a numpy PD.
+
+Per physics step the PD of all N envs is ONE vectorised numpy evaluation (the bench's law and
+arithmetic, see :mod:`rl_bridge.env.backend`), and the only per-env Python is writing ``ctrl`` and
+calling ``mj_step``. Joint positions and velocities are gathered with one ``np.stack`` over views of
+each MjData's buffers. Because the integrator (implicitfast), the torque law and the order of
+floating-point operations are the bench's, a single env without randomization reproduces
+:class:`eco_mpc.simulator.Simulator` under :class:`rl_bridge.policy_controller.PolicyController`
+step for step (the equivalence test checks it to 1e-9).
+
+MuJoCo position actuators (``nstep`` inside MuJoCo, or ``mujoco.rollout`` across threads) would be
+faster but not equivalent: implicitfast integrates an actuator's velocity term implicitly, while the
+bench applies Kd explicitly through motor torques.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+
+from models import bruce_data as bd
+from models.joint_order import mujoco_joint_names, permutation
+from models.loaders import load_mujoco
+from rl_bridge.env.backend import BatchState, PhysicsBackend
+
+N_LEG = bd.N_LEG
+N_JOINTS = bd.N_JOINTS
+ARM_TORQUE_LIMIT = 4.0  # N m, the actuator interface's arm limit
+
+
+class MujocoCpuBackend(PhysicsBackend):
+    """N BRUCE plants on the CPU.
+
+    Args:
+        num_envs: batch size.
+        clamp_nm: leg torque clamp (ECO: 8.5 N m).
+        per_env_models: give every env its own MjModel copy (needed for physical randomization).
+        model_path: MJCF (default: the bench's ``models/assets/bruce.xml``).
+    """
+
+    def __init__(self, num_envs: int, clamp_nm: float = bd.ECO_TORQUE_CLAMP, per_env_models: bool = True,
+                 model_path: str | None = None, decimation: int = 10):
+        self.num_envs = int(num_envs)
+        self.decimation = int(decimation)
+        self.clamp_nm = float(clamp_nm)
+        self.base_model = load_mujoco(model_path)
+        self.physics_dt = float(self.base_model.opt.timestep)
+        m = self.base_model
+        self.models = ([copy.copy(m) for _ in range(self.num_envs)] if per_env_models
+                       else [m] * self.num_envs)
+        self.datas = [mujoco.MjData(mi) for mi in self.models]
+        names = mujoco_joint_names(m)
+        jidx = permutation(names, bd.JOINT_NAMES)
+        hinge_ids = [j for j in range(m.njnt) if m.joint(j).name in names]
+        self.qadr = np.array([m.jnt_qposadr[hinge_ids[i]] for i in jidx])
+        self.vadr = np.array([m.jnt_dofadr[hinge_ids[i]] for i in jidx])
+        act_joint = {m.actuator_trnid[a, 0]: a for a in range(m.nu)}
+        act = np.array([act_joint[hinge_ids[i]] for i in jidx])
+        # ctrl[act[j]] = tau[j]  <=>  ctrl = tau[ctrl_from_joint]
+        self.ctrl_from_joint = np.argsort(act)
+        self.base_body = m.body("base_link").id
+        self.floor = m.geom("floor").id
+        self.point_geoms = np.array([m.geom(n).id for n in bd.CONTACT_POINTS])
+        self.geom_slot = -np.ones(m.ngeom, dtype=int)
+        self.geom_slot[self.point_geoms] = np.arange(len(self.point_geoms))
+        self.gyro_adr = m.sensor("imu_gyro").adr[0]
+        self.quat_adr = m.sensor("imu_quat").adr[0]
+        self.arm_pose = np.asarray(bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L, dtype=float)
+        self.leg_dofs = self.vadr[:N_LEG]
+        self._nominal = {"body_mass": m.body_mass[self.base_body].copy(),
+                         "body_ipos": m.body_ipos[self.base_body].copy(),
+                         "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
+                         "dof_frictionloss": m.dof_frictionloss[self.leg_dofs].copy(),
+                         "dof_armature": m.dof_armature[self.leg_dofs].copy()}
+        self._qpos = [d.qpos for d in self.datas]
+        self._qvel = [d.qvel for d in self.datas]
+        self._tau = np.zeros((self.num_envs, N_JOINTS))
+        self._sub_t = np.zeros(self.num_envs)
+
+    # --- parameters ----------------------------------------------------------------------------
+    def apply_params(self, env_ids: np.ndarray, params: dict) -> None:
+        """Per-env parameters, each an array over ``env_ids``; missing keys keep the nominal value.
+
+        Keys: ``payload_kg`` (k,), ``com_offset_m`` (k, 3), ``friction`` (k,), ``damping_ratio`` (k,),
+        ``joint_friction_nm`` (k,) or absent, ``armature_add`` (k,). Values replace, they do not
+        accumulate: each is applied to the nominal model.
+        """
+        nom = self._nominal
+        for k, i in enumerate(np.asarray(env_ids, dtype=int)):
+            m = self.models[i]
+            if m is self.base_model:
+                raise RuntimeError("apply_params needs per_env_models=True (each env its own MjModel)")
+            m.body_mass[self.base_body] = nom["body_mass"] + (params["payload_kg"][k] if "payload_kg" in params else 0.0)
+            m.body_ipos[self.base_body] = nom["body_ipos"] + (params["com_offset_m"][k] if "com_offset_m" in params else 0.0)
+            m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nom["geom_friction"]
+            m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nom["geom_solref"]
+            m.dof_frictionloss[self.leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
+                                                 else nom["dof_frictionloss"])
+            m.dof_armature[self.leg_dofs] = nom["dof_armature"] + (params["armature_add"][k]
+                                                                   if "armature_add" in params else 0.0)
+
+    # --- reset ---------------------------------------------------------------------------------
+    def _ground_base_height(self, m, d) -> float:
+        """Base height at which the lowest contact sphere just touches the floor (the bench's rule)."""
+        d.qpos[2] = 0.0
+        mujoco.mj_kinematics(m, d)
+        lowest = min(d.geom_xpos[g][2] for g in self.point_geoms)
+        return float(-lowest + bd.CONTACT_SPHERE_RADIUS)
+
+    def reset_envs(self, env_ids, joint_pos, base_quat) -> np.ndarray:
+        env_ids = np.asarray(env_ids, dtype=int)
+        heights = np.zeros(len(env_ids))
+        for k, i in enumerate(env_ids):
+            m, d = self.models[i], self.datas[i]
+            mujoco.mj_resetData(m, d)
+            d.qpos[3:7] = base_quat[k]
+            d.qpos[self.qadr] = joint_pos[k]
+            heights[k] = self._ground_base_height(m, d)
+            d.qpos[2] = heights[k]
+            mujoco.mj_forward(m, d)
+            self._tau[i] = 0.0
+        return heights
+
+    def add_base_velocity(self, env_ids, dv_world, dw_body) -> None:
+        for k, i in enumerate(np.asarray(env_ids, dtype=int)):
+            self.datas[i].qvel[0:3] += dv_world[k]
+            self.datas[i].qvel[3:6] += dw_body[k]
+
+    # --- stepping ------------------------------------------------------------------------------
+    def step(self, target_prev, target, delay_steps, kp, kd, strength, push_force, push_steps: int = 1) -> np.ndarray:
+        n = self.num_envs
+        energy = np.zeros(n)
+        qa, va = self.qadr, self.vadr
+        clamp = self.clamp_nm
+        pushed = np.flatnonzero(np.any(push_force != 0.0, axis=1))
+        strength = np.asarray(strength, dtype=float)[:, None]
+        delay_steps = np.asarray(delay_steps)[:, None]
+        tau = np.empty((n, N_JOINTS))
+        for s in range(self.decimation):
+            qpos = np.stack(self._qpos)
+            qvel = np.stack(self._qvel)
+            q, qdot = qpos[:, qa], qvel[:, va]
+            tgt = np.where(s < delay_steps, target_prev, target)
+            # the bench's order of operations: kp (q_des - q), plus kd (0 - qdot), times strength, clip
+            leg = kp * (tgt - q[:, :N_LEG])
+            leg += kd * (0.0 - qdot[:, :N_LEG])
+            leg *= strength
+            tau[:, :N_LEG] = np.clip(leg, -clamp, clamp)
+            arm = bd.ARM_KP * (self.arm_pose - q[:, N_LEG:]) - bd.ARM_KD * qdot[:, N_LEG:]
+            tau[:, N_LEG:] = np.clip(arm, -ARM_TORQUE_LIMIT, ARM_TORQUE_LIMIT)
+            energy += np.abs(tau[:, :N_LEG] * qdot[:, :N_LEG]).sum(1) * self.physics_dt
+            ctrl = tau[:, self.ctrl_from_joint]
+            if s == 0:
+                for i in pushed:
+                    self.datas[i].xfrc_applied[self.base_body, :3] = push_force[i]
+            elif s == push_steps:
+                for i in pushed:
+                    self.datas[i].xfrc_applied[self.base_body, :3] = 0.0
+            for m, d, c in zip(self.models, self.datas, ctrl):
+                d.ctrl[:] = c
+                mujoco.mj_step(m, d)
+        self._tau[:] = tau
+        return energy
+
+    def read(self) -> BatchState:
+        n = self.num_envs
+        qpos = np.stack(self._qpos)
+        qvel = np.stack(self._qvel)
+        sens = np.stack([d.sensordata for d in self.datas])
+        gxpos = np.stack([d.geom_xpos for d in self.datas])
+        contact = np.zeros((n, 4), dtype=bool)
+        force = np.zeros((n, 4, 3))
+        non_foot = np.zeros(n, dtype=bool)
+        selfc = np.zeros(n, dtype=int)
+        f6 = np.zeros(6)
+        floor = self.floor
+        for i, (m, d) in enumerate(zip(self.models, self.datas)):
+            if d.ncon == 0:
+                continue
+            geoms = d.contact.geom
+            frames = d.contact.frame
+            for k in range(d.ncon):
+                g1, g2 = int(geoms[k, 0]), int(geoms[k, 1])
+                if g1 != floor and g2 != floor:
+                    selfc[i] += 1
+                    continue
+                other = g2 if g1 == floor else g1
+                slot = self.geom_slot[other]
+                if slot < 0:
+                    non_foot[i] = True
+                    continue
+                mujoco.mj_contactForce(m, d, k, f6)
+                # f6 is in the contact frame and acts on geom2 (normal from geom1 to geom2)
+                f_world = frames[k].reshape(3, 3).T @ f6[:3]
+                force[i, slot] += f_world if other == g2 else -f_world
+                contact[i, slot] = True
+        ga, qa = self.gyro_adr, self.quat_adr
+        return BatchState(
+            q=qpos[:, self.qadr], qdot=qvel[:, self.vadr], base_pos=qpos[:, 0:3], base_quat=qpos[:, 3:7],
+            base_lin_vel=qvel[:, 0:3], base_ang_vel=qvel[:, 3:6], imu_gyro=sens[:, ga:ga + 3],
+            imu_quat=sens[:, qa:qa + 4], point_pos=gxpos[:, self.point_geoms], contact=contact,
+            contact_force=force, non_foot_contact=non_foot, self_collisions=selfc, tau=self._tau.copy())

@@ -1,0 +1,254 @@
+"""Typed settings of the batched BRUCE training environment (every field validated on construction).
+
+Units: s, m, m/s, rad, rad/s, kg, N, N m. Ranges are closed intervals ``(low, high)``; a range with
+``low == high`` fixes the value, and :func:`fixed_randomization` turns every range into its neutral
+value (no randomization, no noise, no disturbances), which is what the bench-equivalence test uses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from models import bruce_data as bd
+
+Range = tuple[float, float]
+
+
+def check_range_pair(name: str, value, low: float, high: float) -> tuple[float, float]:
+    """``value`` as a ``(lo, hi)`` float pair with ``low <= lo <= hi <= high``; ValueError otherwise."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+    if not (low <= lo <= hi <= high):
+        raise ValueError(f"{name}={value!r} must satisfy {low} <= low <= high <= {high}")
+    return lo, hi
+
+
+def check_scalar(name: str, value, low: float, high: float) -> float:
+    v = float(value)
+    if not (low <= v <= high):
+        raise ValueError(f"{name}={value!r} is outside [{low}, {high}]")
+    return v
+
+
+@dataclass
+class RandomizationConfig:
+    """Domain randomization of the ECO paper's Table II (defaults are the paper's ranges).
+
+    Attributes (each drawn once per episode and per environment, uniform unless stated):
+        payload_kg: mass added to the base link (additive).
+        com_displacement_m: shift of the base link COM, per axis (additive).
+        friction: floor and foot sliding friction (set; MuJoCo takes the larger of the two geoms').
+        restitution: coefficient of restitution e, mapped to the contact damping ratio
+            zeta = -ln(e) / sqrt(pi^2 + ln(e)^2) (zeta = 1 at e = 0, MuJoCo's default, critical damping).
+        motor_strength: factor on every leg torque before the clamp (scaling).
+        joint_friction_nm: dry friction (frictionloss, N m) of each leg joint (set). The table's unit
+            column says "%"; the project reads the range as newton metres (the plant's own value is
+            0.066 N m), see the environment's documentation.
+        armature: reflected inertia added to each leg joint (additive, kg m^2).
+        action_delay_s: latency of a new PD target, rounded to whole 1 ms physics steps.
+        kp_factor, kd_factor: per-joint factors on the ECO PD gains (scaling).
+        init_euler_rad: initial roll, pitch and yaw offsets of the base (additive).
+        obs_noise_*: 1-sigma Gaussian noise on the actor's observation (joint position rad, joint
+            velocity rad/s, gyro rad/s, roll/pitch rad); the critic sees the true values.
+    """
+
+    payload_kg: Range = (-0.5, 0.5)
+    com_displacement_m: Range = (-0.05, 0.05)
+    friction: Range = (0.1, 2.0)
+    restitution: Range = (0.0, 0.5)
+    motor_strength: Range = (0.9, 1.1)
+    joint_friction_nm: Range = (0.02, 0.05)
+    armature: Range = (0.0, 0.01)
+    action_delay_s: Range = (0.0, 0.010)
+    kp_factor: Range = (0.9, 1.1)
+    kd_factor: Range = (0.9, 1.1)
+    init_euler_rad: Range = (-0.1, 0.1)
+    obs_noise_q: float = 0.03
+    obs_noise_qdot: float = 0.6
+    obs_noise_gyro: float = 0.06
+    obs_noise_euler: float = 0.018
+    randomize_joint_friction: bool = True
+
+    def __post_init__(self):
+        limits = {"payload_kg": (-2.0, 2.0), "com_displacement_m": (-0.2, 0.2), "friction": (0.01, 5.0),
+                  "restitution": (0.0, 0.95), "motor_strength": (0.1, 2.0), "joint_friction_nm": (0.0, 1.0),
+                  "armature": (0.0, 0.1), "action_delay_s": (0.0, 0.010),
+                  "kp_factor": (0.1, 3.0), "kd_factor": (0.1, 3.0), "init_euler_rad": (-0.5, 0.5)}
+        for name, (lo, hi) in limits.items():
+            setattr(self, name, check_scalar_pair(self, name, lo, hi))
+        for name in ("obs_noise_q", "obs_noise_qdot", "obs_noise_gyro", "obs_noise_euler"):
+            setattr(self, name, check_scalar(f"RandomizationConfig.{name}", getattr(self, name), 0.0, 5.0))
+
+
+def check_scalar_pair(cfg, name: str, lo: float, hi: float) -> Range:
+    return check_range_pair(f"{type(cfg).__name__}.{name}", getattr(cfg, name), lo, hi)
+
+
+@dataclass
+class DisturbanceConfig:
+    """Pushes of the paper: a base force pulse every ``force_interval_s`` (each horizontal component
+    uniform in +-force_n, lasting ``force_duration_s``) and a base velocity kick every
+    ``kick_interval_s`` (linear x/y uniform in +-kick_lin_mps, angular in +-kick_ang_radps).
+    An interval of 0 disables that disturbance."""
+
+    force_interval_s: float = 2.0
+    force_n: float = 100.0
+    force_duration_s: float = 0.001
+    kick_interval_s: float = 4.0
+    kick_lin_mps: float = 0.2
+    kick_ang_radps: float = 0.4
+
+    def __post_init__(self):
+        for name, lo, hi in (("force_interval_s", 0.0, 1e3), ("force_n", 0.0, 1e3),
+                             ("force_duration_s", 0.001, 0.01), ("kick_interval_s", 0.0, 1e3),
+                             ("kick_lin_mps", 0.0, 5.0), ("kick_ang_radps", 0.0, 10.0)):
+            setattr(self, name, check_scalar(f"DisturbanceConfig.{name}", getattr(self, name), lo, hi))
+
+
+@dataclass
+class CommandConfig:
+    """Velocity commands, drawn per episode: vx, vy (m/s), yaw rate (rad/s), each uniform in its range.
+    The paper's comparison uses vx = 0.1, vy = 0 and yaw rate within +-0.5."""
+
+    vx: Range = (0.1, 0.1)
+    vy: Range = (0.0, 0.0)
+    yaw_rate: Range = (-0.5, 0.5)
+    resample_s: float = 0.0  # 0: one command per episode
+
+    def __post_init__(self):
+        self.vx = check_scalar_pair(self, "vx", -1.0, 1.0)
+        self.vy = check_scalar_pair(self, "vy", -1.0, 1.0)
+        self.yaw_rate = check_scalar_pair(self, "yaw_rate", -2.0, 2.0)
+        self.resample_s = check_scalar("CommandConfig.resample_s", self.resample_s, 0.0, 1e3)
+
+
+#: Table I of the paper: reward term name -> scale.
+TABLE_I_SCALES: dict[str, float] = {
+    "tracking_lin_vel": 1.2, "tracking_ang_vel": 1.1, "feet_air_time": 1.0, "foot_contact_velocity": -0.05,
+    "foot_clearance": 1.0, "feet_contact_number": 1.2, "orientation": 1.0, "feet_contact_forces": -0.01,
+    "default_joint_pos": 0.5, "base_height": 0.2, "self_collision": -1.0, "action_smoothness": -0.002,
+}
+
+
+@dataclass
+class RewardConfig:
+    """Reward terms by name with their scales (see :mod:`rl_bridge.env.rewards`), and their targets.
+
+    The step reward is ``sum_i scale_i * r_i``; with ``only_positive`` it is clipped at 0 from below
+    (the ECO code's choice). With ``scale_by_dt`` every scale is multiplied by the policy step (0.01 s),
+    as the ECO code (legged_gym lineage) does, so an episode's return is a time integral. ``tracking_sigma`` is the w of phi(e, w) = exp(-w ||e||^2) for the two
+    tracking terms.
+    """
+
+    scales: dict = field(default_factory=lambda: dict(TABLE_I_SCALES))
+    base_height_target_m: float = 0.45
+    max_contact_force_n: float = 50.0
+    swing_height_target_m: float = 0.03
+    tracking_sigma: float = 10.0
+    only_positive: bool = False
+    scale_by_dt: bool = True
+
+    def __post_init__(self):
+        from rl_bridge.env.rewards import REWARD_TERMS
+
+        unknown = sorted(set(self.scales) - set(REWARD_TERMS))
+        if unknown:
+            raise ValueError(f"RewardConfig.scales: unknown reward terms {unknown}; known: {sorted(REWARD_TERMS)}")
+        self.scales = {k: check_scalar(f"RewardConfig.scales[{k!r}]", v, -1e3, 1e3) for k, v in self.scales.items()}
+        self.base_height_target_m = check_scalar("RewardConfig.base_height_target_m", self.base_height_target_m,
+                                                 0.1, 1.0)
+        self.max_contact_force_n = check_scalar("RewardConfig.max_contact_force_n", self.max_contact_force_n,
+                                                0.0, 1e3)
+        self.swing_height_target_m = check_scalar("RewardConfig.swing_height_target_m",
+                                                  self.swing_height_target_m, 0.0, 0.2)
+        self.tracking_sigma = check_scalar("RewardConfig.tracking_sigma", self.tracking_sigma, 0.0, 1e3)
+
+
+BACKENDS = ("mujoco_cpu",)
+STEPPING = ("exact",)
+
+
+@dataclass
+class EnvConfig:
+    """The whole environment: batch size, timing, episode length, and the parts above.
+
+    physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). episode_s: time limit
+    (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
+    one that ends by the bench's fall rule is not.
+    """
+
+    num_envs: int = 64
+    episode_s: float = 24.0
+    decimation: int = 10
+    physics_dt: float = 0.001
+    action_scale: float = 0.25
+    action_clip: float = 18.0
+    clamp_nm: float = bd.ECO_TORQUE_CLAMP
+    gait_period_s: float = 0.55
+    critic_history: int = 3
+    backend: str = "mujoco_cpu"
+    stepping: str = "exact"
+    seed: int = 0
+    randomize: bool = True
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    disturbances: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    commands: CommandConfig = field(default_factory=CommandConfig)
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+
+    def __post_init__(self):
+        if isinstance(self.num_envs, bool) or not isinstance(self.num_envs, int) or not 1 <= self.num_envs <= 65536:
+            raise ValueError(f"EnvConfig.num_envs must be an integer in [1, 65536], got {self.num_envs!r}")
+        if abs(self.physics_dt - 0.001) > 1e-12:
+            raise ValueError(f"EnvConfig.physics_dt={self.physics_dt}: the bench runs MuJoCo at 1 kHz (0.001 s)")
+        if self.decimation != 10:
+            raise ValueError(f"EnvConfig.decimation={self.decimation}: ECO policies run at 100 Hz (10 steps)")
+        self.episode_s = check_scalar("EnvConfig.episode_s", self.episode_s, 0.01, 3600.0)
+        self.action_scale = check_scalar("EnvConfig.action_scale", self.action_scale, 1e-3, 10.0)
+        self.action_clip = check_scalar("EnvConfig.action_clip", self.action_clip, 1e-3, 1e3)
+        self.clamp_nm = check_scalar("EnvConfig.clamp_nm", self.clamp_nm, 0.01, 100.0)
+        self.gait_period_s = check_scalar("EnvConfig.gait_period_s", self.gait_period_s, 0.05, 10.0)
+        if not isinstance(self.critic_history, int) or not 1 <= self.critic_history <= 50:
+            raise ValueError(f"EnvConfig.critic_history must be an integer in [1, 50], got {self.critic_history!r}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"EnvConfig.backend={self.backend!r}: implemented back ends are {BACKENDS} "
+                             f"(a GPU back end would implement rl_bridge.env.backend.PhysicsBackend)")
+        if self.stepping not in STEPPING:
+            raise ValueError(f"EnvConfig.stepping must be one of {STEPPING}, got {self.stepping!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"EnvConfig.seed must be an integer >= 0, got {self.seed!r}")
+        for name, cls in (("randomization", RandomizationConfig), ("disturbances", DisturbanceConfig),
+                          ("commands", CommandConfig), ("rewards", RewardConfig)):
+            if not isinstance(getattr(self, name), cls):
+                raise ValueError(f"EnvConfig.{name} must be a {cls.__name__}")
+
+    @property
+    def policy_dt(self) -> float:
+        return self.physics_dt * self.decimation
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Policy steps in a full episode (24 s -> 2400)."""
+        return int(round(self.episode_s / self.policy_dt))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def fixed_randomization() -> RandomizationConfig:
+    """Table II with every range at its neutral value and no observation noise: the bench's plant.
+
+    Neutral values are those of the bench model (joint friction 0.066 N m, friction 1, restitution 0),
+    and joint friction is left as the model has it.
+    """
+    return RandomizationConfig(payload_kg=(0.0, 0.0), com_displacement_m=(0.0, 0.0), friction=(1.0, 1.0),
+                               restitution=(0.0, 0.0), motor_strength=(1.0, 1.0),
+                               joint_friction_nm=(0.0, 0.0), armature=(0.0, 0.0), action_delay_s=(0.0, 0.0),
+                               kp_factor=(1.0, 1.0), kd_factor=(1.0, 1.0), init_euler_rad=(0.0, 0.0),
+                               obs_noise_q=0.0, obs_noise_qdot=0.0, obs_noise_gyro=0.0, obs_noise_euler=0.0,
+                               randomize_joint_friction=False)
+
+
+def no_disturbances() -> DisturbanceConfig:
+    return DisturbanceConfig(force_interval_s=0.0, kick_interval_s=0.0)
