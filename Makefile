@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 
 # The main job: the walker, headless, printing its summary.
 run: $(STAMP)
-	$(BIN)/eco-mpc stand --duration 10 --seed 0
+	$(BIN)/eco-mpc walk --controller mpc --speed 0.1 --duration 10 --seed 0
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -145,6 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     from eco_mpc.bench.cli import add_bench_commands
 
     add_bench_commands(sub)
+
+    from rl_bridge.train_cli import add_train_commands
+
+    add_train_commands(sub)
     return parser
 
 

@@ -15,8 +15,6 @@ Cost of transport CoT = P / (m g v) with the ACHIEVED speed v; energy per metre 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from models.actuation import joint_to_motor_torque, joint_to_motor_velocity
@@ -35,31 +33,81 @@ def power_terms(tau_legs: np.ndarray, qdot_legs: np.ndarray, winding_resistance:
                      (np.maximum(p_motor, 0.0) + joule).sum(-1)], axis=-1)
 
 
-@dataclass
 class EnergyMeter:
-    """Accumulates the meters step by step; :meth:`summary` turns them into mean powers and CoT."""
+    """Accumulates the meters step by step; :meth:`summary` turns them into mean powers and CoT.
 
-    dt: float = 0.001
-    winding_resistance: float = 0.2
-    policy_decimation: int = 10
-    energy_j: np.ndarray = field(default_factory=lambda: np.zeros(4))
-    eco_step_sum: float = 0.0
-    steps: int = 0
+    Steps are buffered and metered ``chunk`` at a time (a few array operations over the chunk instead
+    of a dozen on 10-vectors every step); reading ``energy_j`` or ``eco_step_sum``, :meth:`flush` and
+    :meth:`summary` meter whatever is pending first, so the totals always include every step.
+    """
 
-    def __post_init__(self):
-        if not (0.0 <= self.winding_resistance <= 5.0):
-            raise ValueError(f"winding_resistance={self.winding_resistance} ohm is outside [0, 5]")
-        if self.policy_decimation < 1:
+    def __init__(self, dt: float = 0.001, winding_resistance: float = 0.2, policy_decimation: int = 10,
+                 energy_j: np.ndarray | None = None, eco_step_sum: float = 0.0, steps: int = 0,
+                 chunk: int = 1000):
+        if not (0.0 <= winding_resistance <= 5.0):
+            raise ValueError(f"winding_resistance={winding_resistance} ohm is outside [0, 5]")
+        if policy_decimation < 1:
             raise ValueError("policy_decimation must be >= 1")
+        if chunk < 1:
+            raise ValueError(f"chunk={chunk} must be >= 1")
+        self.dt = dt
+        self.winding_resistance = winding_resistance
+        self.policy_decimation = policy_decimation
+        self._energy_j = np.zeros(4) if energy_j is None else np.array(energy_j, dtype=float)
+        self._eco_step_sum = float(eco_step_sum)
+        self.steps = steps
+        self._tau = np.zeros((chunk, N_LEG))
+        self._qdot = np.zeros((chunk, N_LEG))
+        self._pending = 0
+
+    def __repr__(self) -> str:
+        return (f"EnergyMeter(dt={self.dt}, winding_resistance={self.winding_resistance}, "
+                f"policy_decimation={self.policy_decimation}, energy_j={self.energy_j!r}, "
+                f"eco_step_sum={self.eco_step_sum}, steps={self.steps})")
+
+    @property
+    def energy_j(self) -> np.ndarray:
+        """(4,) energies [E_abs, E_pos, E_mot, E_el] in J (the integrals of power_terms)."""
+        self.flush()
+        return self._energy_j
+
+    @energy_j.setter
+    def energy_j(self, value) -> None:
+        self.flush()
+        self._energy_j = np.array(value, dtype=float)
+
+    @property
+    def eco_step_sum(self) -> float:
+        """sum_j |tau_j qdot_j| over the policy-rate samples (W, summed without dt)."""
+        self.flush()
+        return self._eco_step_sum
+
+    @eco_step_sum.setter
+    def eco_step_sum(self, value: float) -> None:
+        self.flush()
+        self._eco_step_sum = float(value)
 
     def update(self, tau: np.ndarray, qdot: np.ndarray) -> None:
         """Add one physics step; tau and qdot hold at least the 10 leg joints first (model order)."""
-        tau_l, qdot_l = np.asarray(tau)[:N_LEG], np.asarray(qdot)[:N_LEG]
-        p = power_terms(tau_l, qdot_l, self.winding_resistance)
-        self.energy_j += p * self.dt
-        if self.steps % self.policy_decimation == 0:
-            self.eco_step_sum += float(p[0])
+        if self._pending == len(self._tau):
+            self.flush()
+        k = self._pending
+        self._tau[k] = tau[:N_LEG]
+        self._qdot[k] = qdot[:N_LEG]
+        self._pending = k + 1
         self.steps += 1
+
+    def flush(self) -> None:
+        """Meter the buffered steps into the totals."""
+        n = self._pending
+        if n == 0:
+            return
+        p = power_terms(self._tau[:n], self._qdot[:n], self.winding_resistance)
+        self._energy_j += (p * self.dt).sum(axis=0)
+        # the ECO metric samples the steps whose index is a multiple of the decimation
+        first = (-(self.steps - n)) % self.policy_decimation
+        self._eco_step_sum += float(p[first::self.policy_decimation, 0].sum())
+        self._pending = 0
 
     @property
     def duration_s(self) -> float:

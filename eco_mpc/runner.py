@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -53,8 +54,13 @@ class RunResult:
 
 
 def yaw_of(quat_wxyz: np.ndarray) -> float:
-    w, x, y, z = quat_wxyz
-    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def _wrap_angle(a: float) -> float:
+    """a wrapped to (-pi, pi] (rad), as the angle of exp(i a)."""
+    return math.atan2(math.sin(a), math.cos(a))
 
 
 def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.ndarray = "vendor_stance",
@@ -101,7 +107,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         command = controller.step(state, state.t)
         state = sim.step(command)
         yaw_now = yaw_of(state.base_quat)
-        yaw_total += float(np.angle(np.exp(1j * (yaw_now - yaw_prev))))
+        yaw_total += _wrap_angle(yaw_now - yaw_prev)
         yaw_prev = yaw_now
         if k + 1 > window_step:
             meter.update(state.tau, state.qdot)

@@ -89,6 +89,7 @@ class Simulator:
         self.pushes: list[Push] = []
         self._rng = np.random.default_rng(0)
         self._force6 = np.zeros(6)
+        self._contact_f6 = np.zeros(6)
         self.nominal_base_height = 0.0
         self.reset()
 
@@ -164,7 +165,10 @@ class Simulator:
         qdot = d.qvel[self._vadr]
         tau = self.actuators.torques(q, qdot)
         d.ctrl[self._act] = tau
-        self._force6[:3] = self.push_force(float(d.time))
+        if self.pushes:
+            self._force6[:3] = self.push_force(float(d.time))
+        else:
+            self._force6[:3] = 0.0
         d.xfrc_applied[self._base_body] = self._force6
         mujoco.mj_step(self.model, d)
         return self.read_state()
@@ -174,26 +178,29 @@ class Simulator:
         contact = np.zeros(4, dtype=bool)
         forces = np.zeros((4, 3))
         non_foot = False
-        f6 = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if self._floor not in (g1, g2):
-                continue
-            other = g2 if g1 == self._floor else g1
-            slot = self._foot_slot.get(other)
-            if slot is None:
-                non_foot = True
-                continue
-            mujoco.mj_contactForce(m, d, i, f6)
-            # f6 is in the contact frame and acts on geom2 (normal from geom1 to geom2)
-            f_world = c.frame.reshape(3, 3).T @ f6[:3]
-            forces[slot] += f_world if other == g2 else -f_world
-            contact[slot] = True
-        gyro = d.sensordata[self._gyro:self._gyro + 3].copy()
-        quat = d.sensordata[self._quat:self._quat + 4].copy()
-        q = d.qpos[self._qadr].copy()
-        qdot = d.qvel[self._vadr].copy()
+        if d.ncon:
+            con = d.contact
+            frames = con.frame
+            floor, f6 = self._floor, self._contact_f6
+            for i, (g1, g2) in enumerate(con.geom.tolist()):
+                if floor != g1 and floor != g2:
+                    continue
+                on_geom2 = g1 == floor
+                slot = self._foot_slot.get(g2 if on_geom2 else g1)
+                if slot is None:
+                    non_foot = True
+                    continue
+                mujoco.mj_contactForce(m, d, i, f6)
+                # f6 is in the contact frame and acts on geom2 (normal from geom1 to geom2)
+                f_world = frames[i].reshape(3, 3).T @ f6[:3]
+                forces[slot] += f_world if on_geom2 else -f_world
+                contact[slot] = True
+        sensors = d.sensordata
+        gyro = sensors[self._gyro:self._gyro + 3].copy()
+        quat = sensors[self._quat:self._quat + 4].copy()
+        # fancy indexing already copies
+        q = d.qpos[self._qadr]
+        qdot = d.qvel[self._vadr]
         cfg = self.config
         if cfg.gyro_noise:
             gyro += self._rng.normal(0.0, cfg.gyro_noise, 3)
@@ -203,11 +210,13 @@ class Simulator:
             qdot += self._rng.normal(0.0, cfg.joint_vel_noise, qdot.shape)
         if cfg.euler_noise:
             quat = _perturb_quat(quat, self._rng.normal(0.0, cfg.euler_noise, 3))
+        base_q = d.qpos[0:7].copy()
+        base_v = d.qvel[0:6].copy()
         return RobotState(
             t=float(d.time), q=q, qdot=qdot,
-            base_pos=d.qpos[0:3].copy(), base_quat=d.qpos[3:7].copy(),
-            base_lin_vel=d.qvel[0:3].copy(), base_ang_vel=d.qvel[3:6].copy(),
-            imu_gyro=gyro, imu_acc=d.sensordata[self._acc:self._acc + 3].copy(), imu_quat=quat,
+            base_pos=base_q[0:3], base_quat=base_q[3:7],
+            base_lin_vel=base_v[0:3], base_ang_vel=base_v[3:6],
+            imu_gyro=gyro, imu_acc=sensors[self._acc:self._acc + 3].copy(), imu_quat=quat,
             contact=contact, contact_force=forces, tau=self.actuators.last_tau.copy(),
             non_foot_contact=non_foot,
         )

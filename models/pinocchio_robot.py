@@ -8,6 +8,8 @@ model order; :meth:`PinocchioRobot.configuration` converts.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from models.bruce_data import JOINT_NAMES
@@ -16,7 +18,13 @@ from models.loaders import load_pinocchio
 
 
 def quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
-    w, x, y, z = quat / np.linalg.norm(quat)
+    quat = np.asarray(quat, dtype=float)
+    w, x, y, z = (quat / np.linalg.norm(quat)).tolist()
+    return _unit_quat_matrix(w, x, y, z)
+
+
+def _unit_quat_matrix(w: float, x: float, y: float, z: float) -> np.ndarray:
+    """Rotation matrix of a unit quaternion given as floats (scalar math: cheaper than arrays of 4)."""
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
@@ -50,12 +58,14 @@ class PinocchioRobot:
         """(q, v) in Pinocchio's conventions from bench-style arrays (joints in model order)."""
         q = np.zeros(self.model.nq)
         q[:3] = base_pos
-        w, x, y, z = np.asarray(base_quat_wxyz, dtype=float) / np.linalg.norm(base_quat_wxyz)
+        w, x, y, z = (float(c) for c in base_quat_wxyz)
+        norm = math.sqrt(w * w + x * x + y * y + z * z)
+        w, x, y, z = w / norm, x / norm, y / norm, z / norm
         q[3:7] = (x, y, z, w)
         q[self.q_index] = q_joints
         v = np.zeros(self.model.nv)
         if base_lin_vel_world is not None:
-            v[:3] = quat_wxyz_to_matrix(np.asarray(base_quat_wxyz)).T @ np.asarray(base_lin_vel_world)
+            v[:3] = _unit_quat_matrix(w, x, y, z).T @ np.asarray(base_lin_vel_world)
         if base_ang_vel_body is not None:
             v[3:6] = base_ang_vel_body
         if qdot_joints is not None:

@@ -63,30 +63,70 @@ class SwingTrajectory(Protocol):
 
 
 # --------------------------------------------------------------------------------- segments
+def _quintic_coefficients(h: float, p0: float, v0: float, a0: float, p1: float, v1: float,
+                          a1: float) -> tuple[float, ...]:
+    """c_0..c_5 of the quintic on [0, h] with (p, v, a) = (p0, v0, a0) at 0 and (p1, v1, a1) at h."""
+    dp = p1 - p0
+    return (p0, v0, 0.5 * a0,
+            (20 * dp - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h * h) / (2 * h ** 3),
+            (-30 * dp + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h * h) / (2 * h ** 4),
+            (12 * dp - 6 * (v1 + v0) * h - (a0 - a1) * h * h) / (2 * h ** 5))
+
+
 class QuinticSegment:
-    """x(t0 + s) = sum_i c_i s^i, s in [0, h], matching (p, v, a) at both ends (any dimension)."""
+    """x(t0 + s) = sum_i c_i s^i, s in [0, h], matching (p, v, a) at both ends (any dimension).
+
+    The coefficients are kept per axis as plain floats: a swing curve has two or three axes and is
+    solved and sampled every tick, where array operations on 2-vectors cost more than the math.
+    """
 
     def __init__(self, t0, t1, p0, v0, a0, p1, v1, a1):
         h = t1 - t0
         if not h > 0:
             raise ValueError(f"segment duration must be positive, got {h}")
-        p0, v0, a0, p1, v1, a1 = (np.asarray(q, dtype=float) for q in (p0, v0, a0, p1, v1, a1))
-        dp = p1 - p0
+        ends = [np.asarray(q, dtype=float) for q in (p0, v0, a0, p1, v1, a1)]
+        shape = ends[0].shape
+        if any(e.shape != shape for e in ends):
+            shape = np.broadcast_shapes(*(e.shape for e in ends))
+            ends = [np.broadcast_to(e, shape) for e in ends]
+        self._fit(t0, t1, shape, [e.reshape(-1).tolist() for e in ends])
+
+    @classmethod
+    def from_axes(cls, t0: float, t1: float, p0, v0, a0, p1, v1, a1) -> "QuinticSegment":
+        """The segment from end states given as equal-length sequences of floats (no array checks)."""
+        h = t1 - t0
+        if not h > 0:
+            raise ValueError(f"segment duration must be positive, got {h}")
+        seg = cls.__new__(cls)
+        seg._fit(t0, t1, (len(p0),), (p0, v0, a0, p1, v1, a1))
+        return seg
+
+    def _fit(self, t0, t1, shape, columns) -> None:
+        self._shape = shape
         self.t0, self.t1 = float(t0), float(t1)
-        self.c = np.array([
-            p0, v0, 0.5 * a0,
-            (20 * dp - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h * h) / (2 * h ** 3),
-            (-30 * dp + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h * h) / (2 * h ** 4),
-            (12 * dp - 6 * (v1 + v0) * h - (a0 - a1) * h * h) / (2 * h ** 5),
-        ])
+        h = t1 - t0
+        self._axes = [_quintic_coefficients(h, *axis) for axis in zip(*columns)]
+
+    @property
+    def c(self) -> np.ndarray:
+        """(6, *shape) coefficients c_0..c_5."""
+        return np.array(self._axes, dtype=float).T.reshape((6,) + self._shape)
+
+    def sample_floats(self, t) -> tuple[list, list, list]:
+        """Position, velocity and acceleration at t as lists of floats, one per axis."""
+        s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
+        pos, vel, acc = [], [], []
+        for c0, c1, c2, c3, c4, c5 in self._axes:
+            pos.append(c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5)))))
+            vel.append(c1 + s * (2 * c2 + s * (3 * c3 + s * (4 * c4 + s * 5 * c5))))
+            acc.append(2 * c2 + s * (6 * c3 + s * (12 * c4 + s * 20 * c5)))
+        return pos, vel, acc
 
     def sample(self, t):
-        s = min(max(t - self.t0, 0.0), self.t1 - self.t0)
-        c = self.c
-        pos = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
-        vel = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
-        acc = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
-        return pos, vel, acc
+        shape = self._shape
+        if not shape:  # scalar end states give scalars
+            return tuple(np.float64(x[0]) for x in self.sample_floats(t))
+        return tuple(np.array(x).reshape(shape) for x in self.sample_floats(t))
 
 
 class BezierSegment:
@@ -119,6 +159,14 @@ class BezierSegment:
         d2 = 4.0 * np.diff(d1, axis=0)
         return (self._bernstein(P, u), self._bernstein(d1, u) / self.h,
                 self._bernstein(d2, u) / self.h ** 2)
+
+    @classmethod
+    def from_axes(cls, t0: float, t1: float, p0, v0, a0, p1, v1, a1) -> "BezierSegment":
+        return cls(t0, t1, p0, v0, a0, p1, v1, a1)
+
+    def sample_floats(self, t) -> tuple[list, list, list]:
+        pos, vel, acc = self.sample(t)
+        return np.ravel(pos).tolist(), np.ravel(vel).tolist(), np.ravel(acc).tolist()
 
 
 # --------------------------------------------------------------------------------- swing
@@ -161,9 +209,11 @@ class _SwingBase:
 
     def _solve_from(self, t, pos, vel, acc):
         cfg = self.config
-        seg = self._segment
-        z2 = np.zeros(2)
-        self._xy = seg(t, self.t_end, pos[:2], vel[:2], acc[:2], self.target[:2], z2, z2)
+        seg = self._segment.from_axes
+        # the end states as lists of floats: the segments are fitted per axis
+        pos, vel, acc = np.asarray(pos).tolist(), np.asarray(vel).tolist(), np.asarray(acc).tolist()
+        z2 = [0.0, 0.0]
+        self._xy = seg(t, self.t_end, pos[:2], vel[:2], acc[:2], self.target[:2].tolist(), z2, z2)
         if t < self.t_apex:
             if self.t_apex - t >= cfg.min_horizon or self._z_up is None:
                 self._z_up = seg(t, self.t_apex, pos[2:], vel[2:], acc[2:], [self.z_apex], [0.0], [0.0])
@@ -193,10 +243,10 @@ class _SwingBase:
             v = self.config.late_descent_speed
             pos = np.array([self.target[0], self.target[1], self.z_touchdown - v * (t - self.t_end)])
             return pos, np.array([0.0, 0.0, -v]), np.zeros(3)
-        pxy, vxy, axy = self._xy.sample(t)
+        pxy, vxy, axy = self._xy.sample_floats(t)
         seg_z = self._z_up if (self._z_up is not None and t < self.t_apex) else self._z_down
-        pz, vz, az = seg_z.sample(t)
-        return np.concatenate((pxy, pz)), np.concatenate((vxy, vz)), np.concatenate((axy, az))
+        pz, vz, az = seg_z.sample_floats(t)
+        return np.array(pxy + pz), np.array(vxy + vz), np.array(axy + az)
 
 
 class QuinticSwing(_SwingBase):

@@ -16,6 +16,7 @@ task) but no torques: the actuator interface holds them with its own PD.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -45,6 +46,10 @@ class WholeBodyController:
     with (q, v) in Pinocchio conventions (``robot.from_state(state)``); ``wbc.command(sol, state)``
     turns a solution into an ActuatorCommand. A failed or non-finite tick returns the previous
     solution with ``ok = False`` and increments ``qp_failures``; it never raises.
+
+    ``solve`` evaluates the model (``self.kin.update``) unless it is already current at exactly
+    (q, v): an estimator that reads the same kinematics first (the walker) pays for it once per tick,
+    and the step timer then covers the QP work only.
     """
 
     def __init__(self, robot, config: WBCConfig | None = None,
@@ -56,6 +61,10 @@ class WholeBodyController:
         self.nv = nv
         self.n = nv + N_FORCE
         self._leg_v = kin.v_index[: bd.N_LEG]
+        # the leg velocity indices as a slice where they are contiguous (views, not copies, of M rows)
+        lo = int(self._leg_v[0])
+        contiguous = np.array_equal(self._leg_v, np.arange(lo, lo + bd.N_LEG))
+        self._leg = slice(lo, lo + bd.N_LEG) if contiguous else self._leg_v
 
         # tasks
         self.angular_momentum = AngularMomentumTask(config.k_damping, config.w_angular_momentum)
@@ -85,6 +94,33 @@ class WholeBodyController:
         self._J = np.zeros((start, nv))
         self._r = np.zeros(start)
         self._w = np.zeros(start)
+        # the stacked objective's per-row data: every task keeps views of its rows (Task.bind), so
+        # a_des of all rows is a few array operations per tick
+        self._err = np.zeros(start)
+        self._drift = np.zeros(start)
+        self._w_task = np.zeros(start)
+        self._kp = np.zeros(start)
+        self._kd = np.zeros(start)
+        self._xdot_des = np.zeros(start)
+        self._a_ff = np.zeros(start)
+        # 1 on the rows in use this tick, 0 on the rows of a foot that is not swinging
+        self._row_on = np.ones(start)
+        self._swing_rows = {"l": [], "r": []}
+        self._task_views = []
+        for task, sl, side in rows:
+            task.bind(self._w_task[sl], self._kp[sl], self._kd[sl], self._xdot_des[sl], self._a_ff[sl])
+            self._task_views.append((task, self._J[sl], self._err[sl], self._drift[sl], side))
+            if side is not None:
+                self._swing_rows[side].extend(range(sl.start, sl.stop))
+        self._swing_rows = {side: np.array(idx) for side, idx in self._swing_rows.items()}
+        self._swinging = {"l": True, "r": True}
+        # linear momentum gains and weights of the two phases (xy damped only in single stance)
+        self._com_kp = {False: np.asarray(config.com_kp, dtype=float),
+                        True: np.array([0.0, 0.0, config.com_kp[2]])}
+        self._com_weight = {False: np.array([config.w_com_xy_double, config.w_com_xy_double, config.w_com_z]),
+                            True: np.array([config.w_com_xy_single, config.w_com_xy_single, config.w_com_z])}
+        self._fz_lo = np.full(N_POINTS, config.fz_min)
+        self._fz_hi = np.full(N_POINTS, config.fz_max)
 
         # constraints, fixed structure
         peak = {} if config.motor_peak is None else {"peak": config.motor_peak}
@@ -98,12 +134,12 @@ class WholeBodyController:
             self._env_G = g_env
             self._env_u = h_env.copy()
             self._env_l = np.full(len(h_env), -np.inf)
+        self._env_G_neg = -self._env_G
         n_env = len(self._env_u)
         self.n_in = N_FRICTION + N_POINTS + n_env
         self.H = np.zeros((self.n, self.n))
         # the force block of the Hessian is the constant regularization; the vdot block is rebuilt
         self.H[nv:, nv:] = np.eye(N_FORCE) * config.reg_force
-        self._diag_v = np.arange(nv)
         self.g = np.zeros(self.n)
         self.A = np.zeros((N_EQ, self.n))
         self.b = np.zeros(N_EQ)
@@ -118,8 +154,9 @@ class WholeBodyController:
                 self.C[row, col] = sign
                 self.C[row, fz] = -mu
             self.C[N_FRICTION + k, fz] = 1.0
-        self._fz_rows = N_FRICTION + np.arange(N_POINTS)
+        self._fz_rows = slice(N_FRICTION, N_FRICTION + N_POINTS)
         self._env_rows = slice(N_FRICTION + N_POINTS, self.n_in)
+        self._C_env = self.C[self._env_rows]
 
         self.solver = make_backend(config.solver, self.n, N_EQ, self.n_in, config.solver_eps,
                                    config.solver_max_iter)
@@ -133,67 +170,71 @@ class WholeBodyController:
 
     # ---- assembly ----------------------------------------------------------------------------
     def _set_targets(self, t: WBCTargets) -> None:
-        cfg, kin = self.config, self.kin
+        kin = self.kin
         mask = np.asarray(t.contact, dtype=bool)
         self.stance.set_mask(mask)
         lm = self.linear_momentum
         lm.set_target(kin, t.com, t.com_vel, t.com_acc)
-        if t.com_xy_damped_only:
-            lm.kp = np.array([0.0, 0.0, cfg.com_kp[2]])
-            lm.weight = np.array([cfg.w_com_xy_single, cfg.w_com_xy_single, cfg.w_com_z])
-        else:
-            lm.kp = np.asarray(cfg.com_kp, dtype=float)
-            lm.weight = np.array([cfg.w_com_xy_double, cfg.w_com_xy_double, cfg.w_com_z])
+        damped = bool(t.com_xy_damped_only)
+        lm.kp[:] = self._com_kp[damped]
+        lm.weight[:] = self._com_weight[damped]
         self.base_orientation.set_target(t.base_rotation(), t.base_ang_vel)
         self.posture.set_target(t.posture)
         self.arm_hold.set_target(t.posture)
-        self._swinging = {"l": not mask[0:2].any(), "r": not mask[2:4].any()}
-        for side, swinging in self._swinging.items():
+        now = {"l": not (mask[0] or mask[1]), "r": not (mask[2] or mask[3])}
+        for side, swinging in now.items():
+            if swinging != self._swinging[side]:
+                self._row_on[self._swing_rows[side]] = 1.0 if swinging else 0.0
+                self._swinging[side] = swinging
             if swinging:
                 st = t.swing[side]
                 self.swing_ankle[side].set_target(st.pos, st.vel, st.acc)
                 self.swing_foot[side].set_target(st.yaw, st.yaw_rate)
-        fz_lo = np.full(N_POINTS, cfg.fz_min) if t.fz_min is None else np.asarray(t.fz_min, dtype=float)
-        fz_hi = np.full(N_POINTS, cfg.fz_max) if t.fz_max is None else np.asarray(t.fz_max, dtype=float)
+        fz_lo = self._fz_lo if t.fz_min is None else np.asarray(t.fz_min, dtype=float)
+        fz_hi = self._fz_hi if t.fz_max is None else np.asarray(t.fz_max, dtype=float)
         self.l[self._fz_rows] = np.where(mask, fz_lo, 0.0)
         self.u[self._fz_rows] = np.where(mask, fz_hi, 0.0)
 
     def _assemble(self) -> None:
         kin, nv = self.kin, self.nv
-        J, r, w = self._J, self._r, self._w
-        for task, rows, side in self._task_rows:
-            if side is not None and not self._swinging[side]:
-                w[rows] = 0.0
-                continue
-            jac, res = task.residual_terms(kin)
-            J[rows] = jac
-            r[rows] = res
-            w[rows] = task.weight
+        J, err, drift = self._J, self._err, self._drift
+        swinging = self._swinging
+        for task, jac, e, d, side in self._task_views:
+            if side is None or swinging[side]:
+                task.write_terms(kin, jac, e, d)
+        # r = a_des - Jdot v = a_ff - Kp e - Kd (J v - xdot_d) - Jdot v, all rows at once
+        rate = J @ kin.v - self._xdot_des
+        r = self._r
+        r[:] = self._a_ff - self._kp * err - self._kd * rate - drift
+        w = self._w
+        np.multiply(self._w_task, self._row_on, out=w)
         wj = J * w[:, None]
         cfg = self.config
         H = self.H
-        H[:nv, :nv] = J.T @ wj
-        H[self._diag_v, self._diag_v] += cfg.reg_vdot
+        Hv = J.T @ wj
+        Hv.flat[::nv + 1] += cfg.reg_vdot
+        H[:nv, :nv] = Hv
         self.g[:nv] = -(wj.T @ r)
         # floating-base rows: M_b vdot - J_b^T f = -h_b
-        self.A[:, :nv] = kin.M[:6]
-        self.A[:, nv:] = -kin.Jc[:, :6].T
-        self.b[:] = -kin.h[:6]
+        M, Jc, h = kin.M, kin.Jc, kin.h
+        self.A[:, :nv] = M[:6]
+        np.negative(Jc[:, :6].T, out=self.A[:, nv:])
+        np.negative(h[:6], out=self.b)
         # torque envelope on tau_legs = M_j vdot + h_j - J_j^T f
-        leg = self._leg_v
-        G = self._env_G
-        self.C[self._env_rows, :nv] = G @ kin.M[leg]
-        self.C[self._env_rows, nv:] = -G @ kin.Jc[:, leg].T
-        gh = G @ kin.h[leg]
-        self.l[self._env_rows] = self._env_l - gh
-        self.u[self._env_rows] = self._env_u - gh
+        leg = self._leg
+        C_env = self._C_env
+        np.matmul(self._env_G, M[leg], out=C_env[:, :nv])
+        np.matmul(self._env_G_neg, Jc[:, leg].T, out=C_env[:, nv:])
+        gh = self._env_G @ h[leg]
+        np.subtract(self._env_l, gh, out=self.l[self._env_rows])
+        np.subtract(self._env_u, gh, out=self.u[self._env_rows])
 
     def _problem_finite(self) -> bool:
         """Non-finite targets reach g, l or u; the matrices depend on the (finite) model only, so
         their checks are a cheap trace and one row sum."""
-        s = self.g.sum() + self.b.sum() + np.trace(self.H) + self.A.sum() + self.C[self._env_rows].sum()
-        return bool(np.isfinite(s) and not np.isnan(self.l).any() and not np.isnan(self.u).any()
-                    and np.all(self.l <= self.u))
+        s = self.g.sum() + self.b.sum() + self.H.trace() + self.A.sum() + self._C_env.sum()
+        # a NaN bound fails l <= u as well
+        return bool(math.isfinite(s) and (self.l <= self.u).all())
 
     # ---- public API --------------------------------------------------------------------------
     def solve(self, q: np.ndarray, v: np.ndarray, targets: WBCTargets) -> WBCSolution:
@@ -206,8 +247,10 @@ class WholeBodyController:
         targets.check_shapes()
         self.solve_count += 1
         ok = False
-        if np.all(np.isfinite(q)) and np.all(np.isfinite(v)):
-            self.kin.update(q, v)
+        if np.isfinite(q).all() and np.isfinite(v).all():
+            # a caller that already updated the kinematics at this (q, v) (an estimator) is not redone
+            if not self.kin.is_current(q, v):
+                self.kin.update(q, v)
             try:
                 self._set_targets(targets)
                 self._assemble()

@@ -62,6 +62,16 @@ class WBCKinematics:
         self.Jc = np.zeros((3 * len(bd.CONTACT_POINTS), self.nv))
         self.contact_drift = np.zeros(3 * len(bd.CONTACT_POINTS))
         self.contact_pos = np.zeros((len(bd.CONTACT_POINTS), 3))
+        self._base_rot = np.eye(3)
+        self._contact_rows = [slice(3 * k, 3 * k + 3) for k in range(len(self.contact_frames))]
+        # flat indices of the strict lower triangle of M and of their mirror entries above the diagonal
+        rows, cols = np.tril_indices(self.nv, -1)
+        self._lower_flat = rows * self.nv + cols
+        self._mirror_flat = cols * self.nv + rows
+        # copies of the (q, v) of the last update, for is_current()
+        self._q_seen = np.zeros(self.nq)
+        self._v_seen = np.zeros(self.nv)
+        self._seen = False
 
     def frame_id(self, name: str) -> int:
         fid = self._frame_ids.get(name)
@@ -72,29 +82,47 @@ class WBCKinematics:
         return fid
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Dynamics, centroidal map, Jacobians and zero-acceleration kinematics at (q, v)."""
+        """Dynamics, centroidal map, Jacobians and zero-acceleration kinematics at (q, v).
+
+        Two Pinocchio passes: computeAllTerms gives M, h, the joint Jacobians, c, cdot, A_g, h_g and,
+        as a by-product of its bias forces, the joint accelerations at vdot = 0 that the frame drift
+        terms read; computeCentroidalMomentumTimeVariation at vdot = 0 gives dh_g/dt = dA_g v.
+        """
         pin, model, data = self.pin, self.model, self.data
         self.q = q
         self.v = v
+        np.copyto(self._q_seen, q)
+        np.copyto(self._v_seen, v)
+        self._seen = True
         pin.computeAllTerms(model, data, q, v)
-        m = data.M
+        M = self.M
+        np.copyto(M, data.M)
         # Pinocchio fills only the upper triangle of M
-        self.M[:] = np.triu(m) + np.triu(m, 1).T
-        self.h[:] = data.nle
-        pin.computeCentroidalMapTimeVariation(model, data, q, v)
-        self.Ag[:] = data.Ag
-        self.dAg_v[:] = data.dAg @ v
-        self.hg[:] = data.hg.vector
-        # accelerations at vdot = 0 give every drift term
-        pin.forwardKinematics(model, data, q, v, self._zero_a)
+        flat = M.reshape(-1)
+        flat[self._lower_flat] = flat[self._mirror_flat]
+        np.copyto(self.h, data.nle)
+        np.copyto(self.Ag, data.Ag)
+        np.copyto(self.hg, data.hg.vector)
+        np.copyto(self.com, data.com[0])
+        np.copyto(self.vcom, data.vcom[0])
+        np.copyto(self._base_rot, data.oMi[1].rotation)
+        # same forward pass at vdot = 0 as above, so data.a keeps the drift accelerations
+        pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_a)
+        np.copyto(self.dAg_v, data.dhg.vector)
         pin.updateFramePlacements(model, data)
-        self.com[:] = data.com[0]
-        self.vcom[:] = data.vcom[0]
+        lwa = self._lwa
+        Jc, drift, pos = self.Jc, self.contact_drift, self.contact_pos
+        oMf = data.oMf
         for k, fid in enumerate(self.contact_frames):
-            rows = slice(3 * k, 3 * k + 3)
-            self.Jc[rows] = pin.getFrameJacobian(model, data, fid, self._lwa)[:3]
-            self.contact_drift[rows] = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear
-            self.contact_pos[k] = data.oMf[fid].translation
+            rows = self._contact_rows[k]
+            Jc[rows] = pin.getFrameJacobian(model, data, fid, lwa)[:3]
+            drift[rows] = pin.getFrameClassicalAcceleration(model, data, fid, lwa).linear
+            pos[k] = oMf[fid].translation
+
+    def is_current(self, q: np.ndarray, v: np.ndarray) -> bool:
+        """True when the last :meth:`update` was at exactly this (q, v), so its terms still hold."""
+        return (self._seen and q.shape == self._q_seen.shape and v.shape == self._v_seen.shape
+                and bool((q == self._q_seen).all()) and bool((v == self._v_seen).all()))
 
     # frame helpers, valid after update()
     def frame_placement(self, name: str):
@@ -116,5 +144,5 @@ class WBCKinematics:
         return self.pin.getFrameAcceleration(self.model, self.data, self.frame_id(name), rf).angular
 
     def base_rotation(self) -> np.ndarray:
-        """World-from-base rotation."""
-        return self.data.oMi[1].rotation
+        """World-from-base rotation (a copy of the one read at the last update)."""
+        return self._base_rot.copy()

@@ -57,6 +57,8 @@ class ProxQPBackend(QPBackend):
         self._solved_status = proxqp.QPSolverOutput.PROXQP_SOLVED
         self._initialized = False
         self.cold_retries = 0
+        self._l = np.zeros(n_in)
+        self._u = np.zeros(n_in)
 
     def _cold(self, H, g, A, b, C, l, u) -> None:
         guess = self._proxqp.InitialGuess
@@ -69,14 +71,15 @@ class ProxQPBackend(QPBackend):
         self._initialized = True
 
     def _result(self) -> np.ndarray | None:
-        x = self.qp.results.x
-        if self.qp.results.info.status == self._solved_status and np.all(np.isfinite(x)):
+        results = self.qp.results
+        x = results.x
+        if results.info.status == self._solved_status and np.isfinite(x).all():
             return x
         return None
 
     def solve(self, H, g, A, b, C, l, u):
-        l = np.maximum(l, -BIG)
-        u = np.minimum(u, BIG)
+        l = np.maximum(l, -BIG, out=self._l)
+        u = np.minimum(u, BIG, out=self._u)
         try:
             x = None
             if self._initialized:

@@ -70,16 +70,17 @@ class WBCTargets:
         non-finite value is a failed tick, handled by the controller's fallback)."""
         for name, shape in (("contact", (4,)), ("com", (3,)), ("com_vel", (3,)), ("com_acc", (3,)),
                             ("base_ang_vel", (3,)), ("posture", (bd.N_JOINTS,))):
-            got = np.shape(getattr(self, name))
+            value = getattr(self, name)
+            got = value.shape if isinstance(value, np.ndarray) else np.shape(value)
             if got != shape:
                 raise ValueError(f"WBCTargets.{name}: expected shape {shape}, got {got}")
         for name in ("fz_min", "fz_max"):
             v = getattr(self, name)
             if v is not None and np.shape(v) != (4,):
                 raise ValueError(f"WBCTargets.{name}: expected shape (4,), got {np.shape(v)}")
-        contact = np.asarray(self.contact, dtype=bool)
+        contact = np.asarray(self.contact, dtype=bool).tolist()
         for side, pts in (("l", contact[0:2]), ("r", contact[2:4])):
-            if not pts.any() and side not in self.swing:
+            if not any(pts) and side not in self.swing:
                 raise ValueError(f"WBCTargets.swing: foot {side!r} has no contact point and no SwingTarget")
         for side in self.swing:
             if side not in ("l", "r"):

@@ -10,6 +10,10 @@ Every task follows one pattern (after the task objects of the mink IK library):
 
 so a PD law acts on the task error with feed-forward a_ff. Weights are per task row (k,).
 ``kin`` is a :class:`wbc.kinematics.WBCKinematics` updated at the current (q, v).
+
+The per-row arrays (weight, kp, kd, xdot_des, a_ff) are written in place by the setters, so that a
+controller can :meth:`Task.bind` them to its rows of one stacked objective and evaluate every task's
+a_des in a few array operations (see :meth:`Task.write_terms`).
 """
 
 from __future__ import annotations
@@ -67,6 +71,23 @@ class Task(ABC):
     def compute_drift(self, kin) -> np.ndarray:
         """Jdot v: the task acceleration at vdot = 0."""
 
+    def bind(self, weight: np.ndarray, kp: np.ndarray, kd: np.ndarray, xdot_des: np.ndarray,
+             a_ff: np.ndarray) -> None:
+        """Keep the per-row arrays in the given (dim,) views (a stacked objective's rows), values kept."""
+        for name, view in (("weight", weight), ("kp", kp), ("kd", kd), ("xdot_des", xdot_des), ("a_ff", a_ff)):
+            view[:] = getattr(self, name)
+            setattr(self, name, view)
+
+    def write_terms(self, kin, jac: np.ndarray, err: np.ndarray, drift: np.ndarray) -> None:
+        """Write J, e and Jdot v into this task's rows of a stacked objective.
+
+        Rows the task knows to be zero (a zero error or drift) are left as they are, so the caller
+        keeps them zero. With them  a_des = a_ff - Kp e - Kd (J v - xdot_d)  row by row.
+        """
+        jac[:] = self.compute_jacobian(kin)
+        err[:] = self.compute_error(kin)
+        drift[:] = self.compute_drift(kin)
+
     def desired_acceleration(self, kin, jacobian: np.ndarray | None = None) -> np.ndarray:
         """a_des = a_ff - Kp e - Kd (J v - xdot_d)."""
         jac = self.compute_jacobian(kin) if jacobian is None else jacobian
@@ -100,6 +121,10 @@ class AngularMomentumTask(Task):
     def compute_drift(self, kin) -> np.ndarray:
         return kin.dAg_v[3:]
 
+    def write_terms(self, kin, jac, err, drift) -> None:
+        jac[:] = kin.Ag[3:]
+        drift[:] = kin.dAg_v[3:]
+
 
 class LinearMomentumTask(Task):
     """Linear momentum toward a CoM target: the task quantity is x = m c (kg m), J = A_g[:3], so
@@ -116,8 +141,8 @@ class LinearMomentumTask(Task):
     def set_target(self, kin, com, com_vel=None, com_acc=None) -> None:
         m = kin.mass
         self.com_des = np.asarray(com, dtype=float)
-        self.xdot_des = m * (np.zeros(3) if com_vel is None else np.asarray(com_vel, dtype=float))
-        self.a_ff = m * (np.zeros(3) if com_acc is None else np.asarray(com_acc, dtype=float))
+        self.xdot_des[:] = m * (np.zeros(3) if com_vel is None else np.asarray(com_vel, dtype=float))
+        self.a_ff[:] = m * (np.zeros(3) if com_acc is None else np.asarray(com_acc, dtype=float))
 
     def compute_error(self, kin) -> np.ndarray:
         return kin.mass * (kin.com - self.com_des)
@@ -127,6 +152,12 @@ class LinearMomentumTask(Task):
 
     def compute_drift(self, kin) -> np.ndarray:
         return kin.dAg_v[:3]
+
+    def write_terms(self, kin, jac, err, drift) -> None:
+        jac[:] = kin.Ag[:3]
+        np.subtract(kin.com, self.com_des, out=err)
+        err *= kin.mass
+        drift[:] = kin.dAg_v[:3]
 
 
 class BaseOrientationTask(Task):
@@ -146,7 +177,7 @@ class BaseOrientationTask(Task):
 
     def set_target(self, rot_des, ang_vel_body=None) -> None:
         self.rot_des = np.asarray(rot_des, dtype=float)
-        self.xdot_des = np.zeros(3) if ang_vel_body is None else np.asarray(ang_vel_body, dtype=float)
+        self.xdot_des[:] = 0.0 if ang_vel_body is None else np.asarray(ang_vel_body, dtype=float)
 
     def compute_error(self, kin) -> np.ndarray:
         return _log3(self.rot_des.T @ kin.base_rotation())
@@ -156,6 +187,10 @@ class BaseOrientationTask(Task):
 
     def compute_drift(self, kin) -> np.ndarray:
         return np.zeros(3)
+
+    def write_terms(self, kin, jac, err, drift) -> None:
+        jac[:] = self._jac
+        err[:] = self.compute_error(kin)
 
 
 class ContactPointsTask(Task):
@@ -173,7 +208,7 @@ class ContactPointsTask(Task):
 
     def set_mask(self, mask) -> None:
         self.mask = np.asarray(mask, dtype=bool)
-        self.weight = np.repeat(np.where(self.mask, self.nominal_weight, 0.0), 3)
+        self.weight.reshape(4, 3)[:] = np.where(self.mask, self.nominal_weight, 0.0)[:, None]
 
     def compute_error(self, kin) -> np.ndarray:
         return np.zeros(12)
@@ -183,6 +218,10 @@ class ContactPointsTask(Task):
 
     def compute_drift(self, kin) -> np.ndarray:
         return kin.contact_drift
+
+    def write_terms(self, kin, jac, err, drift) -> None:
+        jac[:] = kin.Jc
+        drift[:] = kin.contact_drift
 
 
 class SwingAnklePositionTask(Task):
@@ -199,8 +238,8 @@ class SwingAnklePositionTask(Task):
 
     def set_target(self, pos, vel=None, acc=None) -> None:
         self.pos_des = np.asarray(pos, dtype=float)
-        self.xdot_des = np.zeros(3) if vel is None else np.asarray(vel, dtype=float)
-        self.a_ff = np.zeros(3) if acc is None else np.asarray(acc, dtype=float)
+        self.xdot_des[:] = 0.0 if vel is None else np.asarray(vel, dtype=float)
+        self.a_ff[:] = 0.0 if acc is None else np.asarray(acc, dtype=float)
 
     def compute_error(self, kin) -> np.ndarray:
         return kin.frame_placement(self.frame).translation - self.pos_des
@@ -231,7 +270,8 @@ class SwingFootOrientationTask(Task):
 
     def set_target(self, yaw: float, yaw_rate: float = 0.0) -> None:
         self.rot_des = rot_z(float(yaw))
-        self.xdot_des = np.array([0.0, float(yaw_rate)])
+        self.xdot_des[0] = 0.0
+        self.xdot_des[1] = float(yaw_rate)
 
     def compute_error(self, kin) -> np.ndarray:
         return _log3(self.rot_des.T @ kin.frame_placement(self.frame).rotation)[1:]
@@ -272,3 +312,7 @@ class JointPostureTask(Task):
 
     def compute_drift(self, kin) -> np.ndarray:
         return np.zeros(self.dim)
+
+    def write_terms(self, kin, jac, err, drift) -> None:
+        jac[:] = self._jac
+        np.subtract(kin.q[self._qi], self.q_ref, out=err)

@@ -62,8 +62,9 @@ class MPCWalker:
         self.swing_curve = QuinticSwing(cfg.swing)
         self.omega = cfg.planner.omega
         self.posture = bd.POSES[cfg.posture].copy()
-        self._ankle = {s: self.robot.frame_id(f"ankle_{s}") for s in "lr"}
-        self._sole = {s: self.robot.frame_id(f"sole_{s}") for s in "lr"}
+        kin = self.wbc.kin
+        self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
+        self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
         self.command = np.zeros(3)
         self.command_target = np.zeros(3)
         self.walk_requested = False
@@ -128,15 +129,20 @@ class MPCWalker:
 
     # ---- estimation -------------------------------------------------------------------------
     def _estimate(self, q: np.ndarray, v: np.ndarray) -> None:
-        pin, model, data = self.robot.pin, self.robot.model, self.robot.data
-        pin.centerOfMass(model, data, q, v)
-        pin.framesForwardKinematics(model, data, q)
-        self.com = data.com[0].copy()
-        self.vcom = data.vcom[0].copy()
-        self.ankle = {s: data.oMf[self._ankle[s]].translation.copy() for s in "lr"}
+        """CoM, CoM velocity, ankles, foot yaws and the measured DCM at (q, v).
+
+        They come from the whole-body QP's kinematics, updated here once for the tick: the QP then
+        finds it current at the same (q, v) and does not evaluate the model again.
+        """
+        kin = self.wbc.kin
+        kin.update(q, v)
+        oMf = kin.data.oMf
+        self.com = kin.com.copy()
+        self.vcom = kin.vcom.copy()
+        self.ankle = {s: oMf[self._ankle[s]].translation.copy() for s in "lr"}
         self.foot_yaw = {}
         for s in "lr":
-            r = data.oMf[self._sole[s]].rotation
+            r = oMf[self._sole[s]].rotation
             self.foot_yaw[s] = math.atan2(r[1, 0], r[0, 0])
         self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
 

@@ -63,3 +63,21 @@ def test_cot_and_energy_per_metre():
     assert s["cot"] == pytest.approx(2.0 / (5.0 * 9.81 * 0.1))
     assert s["energy_per_m_j"] == pytest.approx(20.0)
     assert s["eco_energy_j"] == pytest.approx(100 * 2.0 * 0.01)
+
+
+def test_chunked_metering_equals_step_by_step_sums():
+    """The meter buffers steps; reading it at any point must include every step, across chunk edges."""
+    rng = np.random.default_rng(3)
+    tau, qdot = rng.normal(size=(2503, 16)), rng.normal(size=(2503, 16))
+    meter = EnergyMeter(dt=0.001, winding_resistance=0.3, policy_decimation=7, chunk=1000)
+    expect = np.zeros(4)
+    eco = 0.0
+    for k in range(2503):
+        meter.update(tau[k], qdot[k])
+        p = power_terms(tau[k, :10], qdot[k, :10], 0.3)
+        expect += p * 0.001
+        eco += p[0] if k % 7 == 0 else 0.0
+        if k in (0, 999, 1000, 1777, 2502):
+            np.testing.assert_allclose(meter.energy_j, expect, rtol=1e-12)
+            assert meter.eco_step_sum == pytest.approx(eco, rel=1e-12)
+    assert meter.steps == 2503

@@ -1,0 +1,104 @@
+"""Timing of the MPC walker's whole 1 kHz loop: python -m eco_mpc.walker.bench_loop [--speed V] [--duration S]
+
+One seeded walk on the MuJoCo bench (the loop of ``eco-mpc walk``, without recording), then:
+  whole loop: real-time factor = simulated seconds / wall seconds of run_controller;
+  controller tick: MPCWalker.step (estimation, planning, swing curve, WBC, command), median and p99;
+  WBC tick: WholeBodyController.solve (model update, assembly, QP, torques), median and p99;
+  QP solve: the back end's solve call alone, median and p99;
+  planner solve: DCMStepPlanner.solve calls that ran the QP, median;
+  simulator step: Simulator.step (actuator model, MuJoCo step, state read-out), median, timed on a
+    replay of the run's own commands on a fresh simulator (the same states: the plant is deterministic).
+Times are wall-clock (time.perf_counter) in microseconds. On a shared machine they move by tens of
+percent with the load, which is printed with them: compare figures from one session, back to back.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from eco_mpc.registry import make_controller, start_pose
+from eco_mpc.runner import CommandEvent, run_controller
+from eco_mpc.simulator import Simulator
+
+
+class _CommandLog:
+    """The walker, with every command it returns kept for the simulator replay."""
+
+    def __init__(self, controller):
+        self._controller = controller
+        self.commands = []
+
+    def __getattr__(self, name):
+        return getattr(self._controller, name)
+
+    def step(self, state, t):
+        cmd = self._controller.step(state, t)
+        self.commands.append(cmd)
+        return cmd
+
+
+def _us(seconds) -> np.ndarray:
+    return np.asarray(seconds, dtype=float) * 1e6
+
+
+def _replay_step_times(commands, pose, seed: int) -> np.ndarray:
+    sim = Simulator()
+    sim.reset(pose, seed)
+    times = np.zeros(len(commands))
+    for k, cmd in enumerate(commands):
+        t0 = time.perf_counter()
+        sim.step(cmd)
+        times[k] = time.perf_counter() - t0
+    return times
+
+
+def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0) -> dict:
+    """Run the benchmark; returns the figures it prints (microseconds, real-time factor)."""
+    walker = make_controller("mpc")
+    log = _CommandLog(walker)
+    pose = start_pose(walker)
+    result = run_controller(log, duration, seed=seed, pose=pose, commands=[CommandEvent(0.0, speed)],
+                            window_start_s=min(5.0, duration / 2), record=False)
+    s = result.summary
+    wbc = walker.wbc.stats()
+    planner_us = _us(walker.planner.stats.solve_times_s)
+    sim_us = _us(_replay_step_times(log.commands, pose, seed))
+    ctrl = walker.tick_timer.summary()
+    return {
+        "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
+        "fell": s["fell"], "steps": s["steps"], "qp_failures": s["qp_failures"],
+        "controller_median_us": ctrl["median_us"], "controller_p99_us": ctrl["p99_us"],
+        "wbc_median_us": wbc["step_time"]["median_us"], "wbc_p99_us": wbc["step_time"]["p99_us"],
+        "qp_median_us": wbc["solve_time"]["median_us"], "qp_p99_us": wbc["solve_time"]["p99_us"],
+        "planner_median_us": float(np.median(planner_us)) if len(planner_us) else float("nan"),
+        "planner_solves": int(len(planner_us)),
+        "sim_median_us": float(np.median(sim_us)),
+    }
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--speed", type=float, default=0.1, help="forward speed command (m/s, default 0.1)")
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds (default 10)")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    r = run(args.speed, args.duration, args.seed)
+    print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed} "
+          f"(load average {load}, {os.cpu_count()} CPUs)")
+    print(f"  whole loop       real-time factor {r['real_time_factor']:.2f}  "
+          f"({r['sim_time_s']:.2f} s simulated in {r['wall_time_s']:.2f} s wall; {r['steps']} steps, "
+          f"fell {r['fell']}, QP failures {r['qp_failures']})")
+    print(f"  controller tick  median {r['controller_median_us']:7.1f} us   p99 {r['controller_p99_us']:7.1f} us")
+    print(f"  WBC tick         median {r['wbc_median_us']:7.1f} us   p99 {r['wbc_p99_us']:7.1f} us")
+    print(f"  QP solve         median {r['qp_median_us']:7.1f} us   p99 {r['qp_p99_us']:7.1f} us")
+    print(f"  planner solve    median {r['planner_median_us']:7.1f} us   ({r['planner_solves']} solves)")
+    print(f"  simulator step   median {r['sim_median_us']:7.1f} us   (replay of the run's commands)")
+
+
+if __name__ == "__main__":
+    main()
