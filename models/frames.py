@@ -17,6 +17,23 @@ def rpy_to_matrix(rpy) -> np.ndarray:
     return rz @ ry @ rx
 
 
+def quat_wxyz_to_matrix(quat) -> np.ndarray:
+    """World-from-body rotation matrix of a quaternion (w, x, y, z); the input is normalised."""
+    quat = np.asarray(quat, dtype=float)
+    w, x, y, z = (quat / np.linalg.norm(quat)).tolist()
+    return unit_quat_matrix(w, x, y, z)
+
+
+def unit_quat_matrix(w: float, x: float, y: float, z: float) -> np.ndarray:
+    """Rotation matrix of a unit quaternion given as floats (scalar math: cheaper than arrays of 4,
+    which matters in the 1 kHz loop; scipy's Rotation costs tens of microseconds per call)."""
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
 def matrix_to_quat_wxyz(rot: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
     from scipy.spatial.transform import Rotation

@@ -13,23 +13,9 @@ import math
 import numpy as np
 
 from models.bruce_data import JOINT_NAMES
+from models.frames import quat_wxyz_to_matrix, unit_quat_matrix  # noqa: F401 (re-exported)
 from models.joint_order import JointOrder, pinocchio_joint_names
 from models.loaders import load_pinocchio
-
-
-def quat_wxyz_to_matrix(quat: np.ndarray) -> np.ndarray:
-    quat = np.asarray(quat, dtype=float)
-    w, x, y, z = (quat / np.linalg.norm(quat)).tolist()
-    return _unit_quat_matrix(w, x, y, z)
-
-
-def _unit_quat_matrix(w: float, x: float, y: float, z: float) -> np.ndarray:
-    """Rotation matrix of a unit quaternion given as floats (scalar math: cheaper than arrays of 4)."""
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 class PinocchioRobot:
@@ -65,7 +51,7 @@ class PinocchioRobot:
         q[self.q_index] = q_joints
         v = np.zeros(self.model.nv)
         if base_lin_vel_world is not None:
-            v[:3] = _unit_quat_matrix(w, x, y, z).T @ np.asarray(base_lin_vel_world)
+            v[:3] = unit_quat_matrix(w, x, y, z).T @ np.asarray(base_lin_vel_world)
         if base_ang_vel_body is not None:
             v[3:6] = base_ang_vel_body
         if qdot_joints is not None:

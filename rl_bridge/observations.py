@@ -36,6 +36,7 @@ import numpy as np
 
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
+from models.frames import quat_wxyz_to_matrix
 
 N_LEG = bd.N_LEG
 ECO_GAIT_PERIOD = 0.55  # s, the gait clock of the ECO policy
@@ -169,14 +170,8 @@ class ObservationBuilder:
 
 # --- orientation helpers -------------------------------------------------------------------------
 
-def quat_to_matrix(quat_wxyz: Sequence[float]) -> np.ndarray:
-    """Rotation matrix (world from body) of a unit quaternion (w, x, y, z); normalises the input."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+#: world-from-body rotation of a (w, x, y, z) quaternion, normalised (one implementation project-wide)
+quat_to_matrix = quat_wxyz_to_matrix
 
 
 def quat_to_rpy(quat_wxyz: Sequence[float]) -> np.ndarray:

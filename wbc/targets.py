@@ -7,15 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from models import bruce_data as bd
-
-
-def quat_wxyz_to_matrix(quat) -> np.ndarray:
-    w, x, y, z = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+from models.frames import quat_wxyz_to_matrix  # noqa: F401 (re-exported)
 
 
 @dataclass

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eco_mpc.viz.scene import _Y_TO_Z, pose_matrix
+from models.frames import quat_wxyz_to_matrix
 
 OVERLAY_PATH = "overlays"
 CONTACT_ARROWS = tuple(f"{OVERLAY_PATH}/contact_{name}" for name in ("toe_l", "heel_l", "toe_r", "heel_r"))
@@ -54,11 +55,7 @@ class NodePose:
         return m
 
 
-def quat_to_matrix(q) -> np.ndarray:
-    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+quat_to_matrix = quat_wxyz_to_matrix
 
 
 def matrix_to_quat(r: np.ndarray) -> tuple:

@@ -1,9 +1,10 @@
 """CPU back end: N MjData (one MjModel per env when randomized) stepped at 1 kHz with a numpy PD.
 
-Per physics step the PD of all N envs is ONE vectorised numpy evaluation (the bench's law and
+Per physics step the PD of a chunk of envs is ONE vectorised numpy evaluation (the bench's law and
 arithmetic, see :mod:`rl_bridge.env.backend`), and the only per-env Python is writing ``ctrl`` and
-calling ``mj_step``. Joint positions and velocities are gathered with one ``np.stack`` over views of
-each MjData's buffers. Because the integrator (implicitfast), the torque law and the order of
+calling ``mj_step``. With ``num_threads > 1`` each thread runs its chunk's ten physics steps
+(``mj_step`` releases the GIL), synchronising once per policy step. Joint positions and velocities
+are gathered with one ``np.stack`` over views of each MjData's buffers. Because the integrator (implicitfast), the torque law and the order of
 floating-point operations are the bench's, a single env without randomization reproduces
 :class:`eco_mpc.simulator.Simulator` under :class:`rl_bridge.policy_controller.PolicyController`
 step for step (the equivalence test checks it to 1e-9).
@@ -41,8 +42,11 @@ class MujocoCpuBackend(PhysicsBackend):
     """
 
     def __init__(self, num_envs: int, clamp_nm: float = bd.ECO_TORQUE_CLAMP, per_env_models: bool = True,
-                 model_path: str | None = None, decimation: int = 10):
+                 model_path: str | None = None, decimation: int = 10, num_threads: int = 1):
         self.num_envs = int(num_envs)
+        if not 1 <= int(num_threads) <= 256:
+            raise ValueError(f"num_threads must be an integer in [1, 256], got {num_threads!r}")
+        self.num_threads = min(int(num_threads), self.num_envs)
         self.decimation = int(decimation)
         self.clamp_nm = float(clamp_nm)
         self.base_model = load_mujoco(model_path)
@@ -77,7 +81,22 @@ class MujocoCpuBackend(PhysicsBackend):
         self._qpos = [d.qpos for d in self.datas]
         self._qvel = [d.qvel for d in self.datas]
         self._tau = np.zeros((self.num_envs, N_JOINTS))
-        self._sub_t = np.zeros(self.num_envs)
+        # mj_step releases the GIL, so a thread per chunk of envs runs that chunk's whole policy step
+        # (PD and physics) in parallel with the others; each env's trajectory is independent of the
+        # chunking
+        self._pool = None
+        self._chunks = [slice(0, self.num_envs)]
+        if self.num_threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            bounds = np.linspace(0, self.num_envs, self.num_threads + 1).astype(int)
+            self._chunks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+            self._pool = ThreadPoolExecutor(self.num_threads)
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
 
     # --- parameters ----------------------------------------------------------------------------
     def apply_params(self, env_ids: np.ndarray, params: dict) -> None:
@@ -92,8 +111,10 @@ class MujocoCpuBackend(PhysicsBackend):
             m = self.models[i]
             if m is self.base_model:
                 raise RuntimeError("apply_params needs per_env_models=True (each env its own MjModel)")
-            m.body_mass[self.base_body] = nom["body_mass"] + (params["payload_kg"][k] if "payload_kg" in params else 0.0)
-            m.body_ipos[self.base_body] = nom["body_ipos"] + (params["com_offset_m"][k] if "com_offset_m" in params else 0.0)
+            m.body_mass[self.base_body] = nom["body_mass"] + (params["payload_kg"][k]
+                                                               if "payload_kg" in params else 0.0)
+            m.body_ipos[self.base_body] = nom["body_ipos"] + (params["com_offset_m"][k]
+                                                               if "com_offset_m" in params else 0.0)
             m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nom["geom_friction"]
             m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nom["geom_solref"]
             m.dof_frictionloss[self.leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
@@ -132,15 +153,32 @@ class MujocoCpuBackend(PhysicsBackend):
     def step(self, target_prev, target, delay_steps, kp, kd, strength, push_force, push_steps: int = 1) -> np.ndarray:
         n = self.num_envs
         energy = np.zeros(n)
-        qa, va = self.qadr, self.vadr
-        clamp = self.clamp_nm
+        args = (np.asarray(target_prev, dtype=float), np.asarray(target, dtype=float),
+                np.asarray(delay_steps)[:, None], np.asarray(kp, dtype=float), np.asarray(kd, dtype=float),
+                np.asarray(strength, dtype=float)[:, None], np.asarray(push_force, dtype=float), int(push_steps))
+        if self._pool is None:
+            energy[:] = self._policy_step_chunk(self._chunks[0], *args)
+        else:
+            futures = [(c, self._pool.submit(self._policy_step_chunk, c, *args)) for c in self._chunks]
+            for c, f in futures:
+                energy[c] = f.result()
+        return energy
+
+    def _policy_step_chunk(self, chunk: slice, target_prev, target, delay_steps, kp, kd, strength, push_force,
+                           push_steps) -> np.ndarray:
+        """All physics steps of one policy step for the envs in ``chunk`` (a thread's share)."""
+        models, datas = self.models[chunk], self.datas[chunk]
+        qpos_views, qvel_views = self._qpos[chunk], self._qvel[chunk]
+        target_prev, target, delay_steps = target_prev[chunk], target[chunk], delay_steps[chunk]
+        kp, kd, strength, push_force = kp[chunk], kd[chunk], strength[chunk], push_force[chunk]
+        qa, va, clamp = self.qadr, self.vadr, self.clamp_nm
+        k = len(datas)
+        energy = np.zeros(k)
         pushed = np.flatnonzero(np.any(push_force != 0.0, axis=1))
-        strength = np.asarray(strength, dtype=float)[:, None]
-        delay_steps = np.asarray(delay_steps)[:, None]
-        tau = np.empty((n, N_JOINTS))
+        tau = np.empty((k, N_JOINTS))
         for s in range(self.decimation):
-            qpos = np.stack(self._qpos)
-            qvel = np.stack(self._qvel)
+            qpos = np.stack(qpos_views)
+            qvel = np.stack(qvel_views)
             q, qdot = qpos[:, qa], qvel[:, va]
             tgt = np.where(s < delay_steps, target_prev, target)
             # the bench's order of operations: kp (q_des - q), plus kd (0 - qdot), times strength, clip
@@ -154,14 +192,16 @@ class MujocoCpuBackend(PhysicsBackend):
             ctrl = tau[:, self.ctrl_from_joint]
             if s == 0:
                 for i in pushed:
-                    self.datas[i].xfrc_applied[self.base_body, :3] = push_force[i]
+                    datas[i].xfrc_applied[self.base_body, :3] = push_force[i]
             elif s == push_steps:
                 for i in pushed:
-                    self.datas[i].xfrc_applied[self.base_body, :3] = 0.0
-            for m, d, c in zip(self.models, self.datas, ctrl):
+                    datas[i].xfrc_applied[self.base_body, :3] = 0.0
+            for m, d, c in zip(models, datas, ctrl):
                 d.ctrl[:] = c
                 mujoco.mj_step(m, d)
-        self._tau[:] = tau
+        for i in pushed:
+            datas[i].xfrc_applied[self.base_body, :3] = 0.0
+        self._tau[chunk] = tau
         return energy
 
     def read(self) -> BatchState:

@@ -138,7 +138,8 @@ class RewardConfig:
 
     The step reward is ``sum_i scale_i * r_i``; with ``only_positive`` it is clipped at 0 from below
     (the ECO code's choice). With ``scale_by_dt`` every scale is multiplied by the policy step (0.01 s),
-    as the ECO code (legged_gym lineage) does, so an episode's return is a time integral. ``tracking_sigma`` is the w of phi(e, w) = exp(-w ||e||^2) for the two
+    as the ECO code (legged_gym lineage) does, so an episode's return is a time integral.
+    ``tracking_sigma`` is the w of phi(e, w) = exp(-w ||e||^2) for the two
     tracking terms.
     """
 
@@ -174,7 +175,10 @@ STEPPING = ("exact",)
 class EnvConfig:
     """The whole environment: batch size, timing, episode length, and the parts above.
 
-    physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). episode_s: time limit
+    physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). backend: only
+    ``'mujoco_cpu'`` exists (a GPU back end would implement :class:`rl_bridge.env.backend.PhysicsBackend`);
+    stepping: only ``'exact'`` (the bench's explicit PD every 1 kHz step). physics_threads: threads
+    stepping the envs (MuJoCo releases the GIL in mj_step; results do not depend on it). episode_s: time limit
     (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
     one that ends by the bench's fall rule is not.
     """
@@ -190,6 +194,7 @@ class EnvConfig:
     critic_history: int = 3
     backend: str = "mujoco_cpu"
     stepping: str = "exact"
+    physics_threads: int = 1
     seed: int = 0
     randomize: bool = True
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
@@ -216,6 +221,9 @@ class EnvConfig:
                              f"(a GPU back end would implement rl_bridge.env.backend.PhysicsBackend)")
         if self.stepping not in STEPPING:
             raise ValueError(f"EnvConfig.stepping must be one of {STEPPING}, got {self.stepping!r}")
+        if isinstance(self.physics_threads, bool) or not isinstance(self.physics_threads, int) \
+                or not 1 <= self.physics_threads <= 256:
+            raise ValueError(f"EnvConfig.physics_threads must be an integer in [1, 256], got {self.physics_threads!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"EnvConfig.seed must be an integer >= 0, got {self.seed!r}")
         for name, cls in (("randomization", RandomizationConfig), ("disturbances", DisturbanceConfig),
