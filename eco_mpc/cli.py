@@ -52,7 +52,7 @@ def cmd_stand(args) -> int:
 
     sim, actuator, ctrl_values = _configs(args)
     stand = build(StandConfig, ctrl_values, "controller")
-    controller = make_controller("stand", stand_config=stand)
+    controller = make_controller("stand", stand_config=stand)  # the pose is needed below too
     result = run_controller(controller, args.duration, seed=args.seed, pose=stand.pose, sim_config=sim,
                             actuator_config=actuator)
     if args.out:

@@ -29,14 +29,19 @@ class StandConfig:
 
 
 def make_controller(spec: str, **options):
-    """A controller from its spec string; options go to its constructor/config."""
+    """A controller from its spec string. ``options`` is the 'controller' config section: fields of
+    StandConfig for 'stand', of WalkerConfig for 'mpc', of PolicyControllerConfig for 'policy:PATH',
+    and keyword arguments of the factory for 'py:MODULE:FACTORY' (any importable callable returning an
+    object that speaks the controller protocol). Specs are strings so that they travel to pool and Dask
+    workers and into result files unchanged."""
+    from eco_mpc.config import build
+
     if spec == "stand":
+        cfg = options.pop("stand_config", None) or build(StandConfig, options, "controller")
         from eco_mpc.controller import JointPDController
 
-        cfg = options.get("stand_config") or StandConfig()
         return JointPDController(bd.POSES[cfg.pose], kp=cfg.kp, kd=cfg.kd)
     if spec == "mpc":
-        from eco_mpc.config import build
         from eco_mpc.walker import MPCWalker, WalkerConfig
 
         return MPCWalker(build(WalkerConfig, options, "controller"))
@@ -48,7 +53,18 @@ def make_controller(spec: str, **options):
         from rl_bridge.policy_controller import PolicyController
 
         return PolicyController(load_policy(path), **options)
-    raise ValueError(f"unknown controller {spec!r}; use 'stand', 'mpc' or 'policy:PATH'")
+    if spec.startswith("py:"):
+        import importlib
+
+        target = spec[3:]
+        if ":" not in target:
+            raise ValueError(f"controller spec {spec!r}: expected 'py:MODULE:FACTORY'")
+        module, attr = target.split(":", 1)
+        factory = getattr(importlib.import_module(module), attr, None)
+        if factory is None:
+            raise ValueError(f"controller spec {spec!r}: {module} has no attribute {attr!r}")
+        return factory(**options)
+    raise ValueError(f"unknown controller {spec!r}; use 'stand', 'mpc', 'policy:PATH' or 'py:MODULE:FACTORY'")
 
 
 def start_pose(controller) -> str:

@@ -1,36 +1,14 @@
-"""Controllers by spec for the bench: everything :func:`eco_mpc.registry.make_controller` knows
-('stand', 'mpc', 'policy:PATH') plus 'py:MODULE:FACTORY', any importable factory returning an object that
-speaks the controller protocol (reset, step, and optionally name, config, stats, set_command).
-
-The spec is a string so that it travels to pool and Dask workers and into the results unchanged.
-"""
+"""Controllers by spec for the bench (built by :func:`eco_mpc.registry.make_controller`: 'stand', 'mpc',
+'policy:PATH', 'py:MODULE:FACTORY'), their identity for result rows, and the up-front check of a list."""
 
 from __future__ import annotations
 
-import importlib
-
-from eco_mpc.config import build
-
 
 def build_controller(spec: str, options: dict | None = None):
-    options = dict(options or {})
-    if spec.startswith("py:"):
-        target = spec[3:]
-        if ":" not in target:
-            raise ValueError(f"controller spec {spec!r}: expected 'py:MODULE:FACTORY'")
-        module, attr = target.split(":", 1)
-        factory = getattr(importlib.import_module(module), attr, None)
-        if factory is None:
-            raise ValueError(f"controller spec {spec!r}: {module} has no attribute {attr!r}")
-        return factory(**options)
-    from eco_mpc.registry import StandConfig, make_controller
+    """The registry's controller for ``spec`` with a copy of the sweep's controller options."""
+    from eco_mpc.registry import make_controller
 
-    if spec == "stand":
-        stand = options.pop("stand_config", None)
-        if stand is None:
-            stand = build(StandConfig, options, "controller")
-        return make_controller("stand", stand_config=stand)
-    return make_controller(spec, **options)
+    return make_controller(spec, **dict(options or {}))
 
 
 def controller_identity(controller) -> tuple[str, dict]:
