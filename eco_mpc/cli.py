@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from eco_mpc.config import ConfigError, apply_overrides, build, load_yaml
+from eco_mpc.config import ConfigError, build, load_run_sections
 from eco_mpc.provenance import dumps
 
 
@@ -24,11 +23,7 @@ def _configs(args):
     from eco_mpc.actuator import ActuatorConfig
     from eco_mpc.simulator import SimConfig
 
-    values = load_yaml(args.config) if args.config else {}
-    values = apply_overrides(values, args.set)
-    unknown = sorted(set(values) - {"sim", "actuator", "controller"})
-    if unknown:
-        raise ConfigError(f"unknown config section(s) {unknown}; known: sim, actuator, controller")
+    values = load_run_sections(args.config, args.set)
     sim = build(SimConfig, values.get("sim"), "sim")
     actuator = build(ActuatorConfig, values["actuator"], "actuator") if "actuator" in values else None
     return sim, actuator, values.get("controller") or {}

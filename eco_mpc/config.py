@@ -109,3 +109,17 @@ def apply_overrides(values: dict, overrides: list[str]) -> dict:
                 raise ConfigError(f"--set {key}: {part} is not a section")
         node[parts[-1]] = yaml.safe_load(raw)
     return out
+
+
+RUN_SECTIONS = ("sim", "actuator", "controller")
+
+
+def load_run_sections(config_path: str | Path | None, overrides: list[str]) -> dict:
+    """The run configuration of the CLI: a YAML file (optional) with sections sim, actuator and
+    controller, then ``--set`` overrides; an unknown section is refused."""
+    values = load_yaml(config_path) if config_path else {}
+    values = apply_overrides(values, overrides)
+    unknown = sorted(set(values) - set(RUN_SECTIONS))
+    if unknown:
+        raise ConfigError(f"unknown config section(s) {unknown}; known: {', '.join(RUN_SECTIONS)}")
+    return values

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from models.bruce_data import JOINT_NAMES
-from models.frames import quat_wxyz_to_matrix, unit_quat_matrix  # noqa: F401 (re-exported)
+from models.frames import unit_quat_matrix
 from models.joint_order import JointOrder, pinocchio_joint_names
 from models.loaders import load_pinocchio
 

@@ -127,7 +127,6 @@ def build_algorithm_config(args, episode_steps: int):
 
     from rl_bridge.algorithms import default_config
     from rl_bridge.algorithms.config import PPOConfig, ShapingConfig
-    from rl_bridge.constraints import CostConfig, MultiplierConfig
     from rl_bridge.env.costs import COST_NAMES, energy_limit_for_estimate
 
     base = default_config(args.algo)

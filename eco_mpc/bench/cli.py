@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from eco_mpc.config import ConfigError, apply_overrides, load_yaml
+from eco_mpc.config import ConfigError, load_run_sections
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -22,11 +22,7 @@ def _floats(text: str, what: str) -> list[float]:
 def _setup(args):
     from eco_mpc.bench.cases import BenchSetup
 
-    values = load_yaml(args.config) if args.config else {}
-    values = apply_overrides(values, args.set)
-    unknown = sorted(set(values) - {"sim", "actuator", "controller"})
-    if unknown:
-        raise ConfigError(f"unknown config section(s) {unknown}; known: sim, actuator, controller")
+    values = load_run_sections(args.config, args.set)
     # build once here so that a bad value is a clear error before any worker starts
     from eco_mpc.bench.plant import configs
 

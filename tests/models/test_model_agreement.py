@@ -4,7 +4,6 @@ import mujoco
 import numpy as np
 import pytest
 
-import models
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from eco_mpc.simulator import Simulator
@@ -37,7 +36,7 @@ def pin_q(robot, sim, qpos):
 
 def velocity_map(robot, sim, qpos):
     """T with v_pin = T qvel_mujoco (MuJoCo's free joint: world linear, body angular)."""
-    from models.pinocchio_robot import quat_wxyz_to_matrix
+    from models.frames import quat_wxyz_to_matrix
 
     t = np.zeros((robot.nv, sim.model.nv))
     t[:3, :3] = quat_wxyz_to_matrix(qpos[3:7]).T
