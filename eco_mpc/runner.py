@@ -155,7 +155,12 @@ def _summary(controller, sim, seed, duration_s, state, window_state, meter, fall
                                             "metered_s", "cot", "energy_per_m_j")})
         out["mean_speed_mps"] = forward / meter.duration_s
         c, s = np.cos(heading0), np.sin(heading0)
-        out["lateral_drift_m"] = float(-s * d[0] + c * d[1])
+        # sideways displacement in the window's initial heading frame, less what vy commanded; a
+        # turning run has no straight line to drift from, so it reports none
+        t0 = window_state.t
+        turn_deg = np.degrees(_commanded_integral(events, t0, state.t, "yaw_rate"))
+        out["lateral_drift_m"] = (None if abs(turn_deg) > 5.0 else
+                                  float(-s * d[0] + c * d[1] - _commanded_integral(events, t0, state.t, "vy")))
     else:
         out.update({"mech_power_w": None, "positive_power_w": None, "motor_power_w": None,
                     "mean_speed_mps": None, "cot": None, "energy_per_m_j": None})
@@ -193,12 +198,19 @@ def _forward_progress(s0: RobotState, s1: RobotState) -> float:
     return chord / (np.sin(half) / half) if half > 1e-6 else chord
 
 
-def _commanded_yaw_deg(events: list[CommandEvent], t_end: float) -> float:
+def _commanded_integral(events: list[CommandEvent], t_start: float, t_end: float, field: str) -> float:
+    """Integral of a piecewise-constant command component over [t_start, t_end] (stop events count 0)."""
     total = 0.0
     for i, ev in enumerate(events):
         t1 = events[i + 1].t_s if i + 1 < len(events) else t_end
-        total += ev.yaw_rate * max(0.0, min(t1, t_end) - ev.t_s)
-    return float(np.degrees(total))
+        lo, hi = max(ev.t_s, t_start), min(t1, t_end)
+        if hi > lo and not ev.stop:
+            total += getattr(ev, field) * (hi - lo)
+    return float(total)
+
+
+def _commanded_yaw_deg(events: list[CommandEvent], t_end: float) -> float:
+    return float(np.degrees(_commanded_integral(events, 0.0, t_end, "yaw_rate")))
 
 
 class _Recorder:

@@ -1,0 +1,20 @@
+"""Summary arithmetic of the runner, by hand."""
+
+import math
+
+import pytest
+
+from eco_mpc.runner import CommandEvent, _commanded_integral, _commanded_yaw_deg, yaw_of
+
+
+def test_commanded_integrals_with_a_stop_in_between():
+    events = [CommandEvent(0.0, 0.1, 0.02, 0.1), CommandEvent(2.0, stop=True), CommandEvent(3.0, 0.1, 0.0, 0.2)]
+    # yaw over [1, 4]: 0.1 x 1 s + stop 1 s + 0.2 x 1 s
+    assert _commanded_integral(events, 1.0, 4.0, "yaw_rate") == pytest.approx(0.3)
+    assert _commanded_integral(events, 0.0, 5.0, "vy") == pytest.approx(0.04)
+    assert _commanded_yaw_deg(events, 4.0) == pytest.approx(math.degrees(0.2 + 0.2))
+
+
+def test_yaw_of_a_quaternion():
+    a = 0.7
+    assert yaw_of((math.cos(a / 2), 0.0, 0.0, math.sin(a / 2))) == pytest.approx(a)
