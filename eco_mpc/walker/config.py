@@ -40,6 +40,8 @@ class WalkerConfig:
         nominal step time (s / s), so that lift-off scuffs are not taken for touchdowns.
     late_touchdown_s: the step is forced to end this long after its planned end if no contact came.
     first_stance: 'r' (the left foot swings first) or 'l'.
+    swing_curve: 'quintic' (power basis) or 'bezier' (Bernstein basis; the same curves for the same
+        boundary data, with control points that bound the clearance).
     speed_gain: step-to-step integral gain on the velocity error (per step, dimensionless): the
         command handed to the planner is v_cmd + b with b <- b + speed_gain (v_cmd - v_step), v_step
         the CoM's mean velocity over the last step in the heading frame. It removes the steady speed
@@ -62,6 +64,7 @@ class WalkerConfig:
     touchdown_min_fraction: float = 0.5
     late_touchdown_s: float = 0.08
     first_stance: str = "r"
+    swing_curve: str = "quintic"
     speed_gain: float = 0.3
     speed_bias_max: float = 0.15
     heading_gain: float = 0.5
@@ -81,6 +84,8 @@ class WalkerConfig:
         _in(o, "speed_gain", self.speed_gain, 0.0, 1.0)
         _in(o, "speed_bias_max", self.speed_bias_max, 0.0, 0.3)
         _in(o, "heading_gain", self.heading_gain, 0.0, 1.0)
+        if self.swing_curve not in ("quintic", "bezier"):
+            raise ValueError(f"{o}.swing_curve must be 'quintic' or 'bezier', got {self.swing_curve!r}")
         if self.first_stance not in ("l", "r"):
             raise ValueError(f"{o}.first_stance must be 'l' or 'r', got {self.first_stance!r}")
         if abs(self.planner.z_com - self.com_height) > 1e-9:

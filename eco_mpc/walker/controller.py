@@ -23,7 +23,7 @@ from eco_mpc.walker.config import WalkerConfig
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from planners.footstep_planner import DCMStepPlanner
-from planners.swing import QuinticSwing
+from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
 from wbc.targets import SwingTarget, WBCTargets
 from wbc.timing import TickTimer
@@ -59,7 +59,7 @@ class MPCWalker:
         self.robot = PinocchioRobot(urdf_path)
         self.wbc = WholeBodyController(self.robot, cfg.wbc, cfg.feedback)
         self.planner = DCMStepPlanner(cfg.planner)
-        self.swing_curve = QuinticSwing(cfg.swing)
+        self.swing_curve = (BezierSwing if cfg.swing_curve == "bezier" else QuinticSwing)(cfg.swing)
         self.omega = cfg.planner.omega
         self.posture = bd.POSES[cfg.posture].copy()
         kin = self.wbc.kin

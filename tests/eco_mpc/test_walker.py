@@ -98,3 +98,18 @@ def test_walk_cli_rejects_out_of_range_speed():
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2
     assert "vx" in p.stderr
+
+
+@pytest.mark.parametrize("options", [{"wbc": {"solver": "daqp"}}, {"wbc": {"solver": "quadprog"}},
+                                     {"swing_curve": "bezier"}])
+def test_other_back_ends_walk_the_same_gait(options):
+    """QP back ends and swing bases are interchangeable: the same seed gives the same first steps."""
+    reference = make_controller("mpc")
+    other = make_controller("mpc", **options)
+    for walker in (reference, other):
+        run_controller(walker, 1.6, seed=0, commands=[CommandEvent(0.0, 0.1)], record=False)
+    a = np.array([[f["x"], f["y"]] for f in reference.actual_footsteps])
+    b = np.array([[f["x"], f["y"]] for f in other.actual_footsteps])
+    assert len(a) == len(b) >= 4
+    np.testing.assert_allclose(a, b, atol=1e-4)
+    assert other.stats()["qp_failures"] == 0
