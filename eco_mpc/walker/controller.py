@@ -87,6 +87,7 @@ class MPCWalker:
     def reset_counters(self) -> None:
         self.steps = 0
         self.forced_touchdowns = 0
+        self.rejected_estimates = 0
         self.planned_footsteps: list[dict] = []
         self.actual_footsteps: list[dict] = []
         self.mode_log: list[tuple[float, str]] = []
@@ -125,6 +126,7 @@ class MPCWalker:
                 "wbc_tick_ms": ms(w["step_time"]), "qp_solve_ms": ms(w["solve_time"]),
                 "controller_tick_ms": ms(self.tick_timer.summary()),
                 "planner_failures": self.planner.stats.n_failures, "forced_touchdowns": self.forced_touchdowns,
+                "rejected_estimates": self.rejected_estimates,
                 "speed_bias_mps": self.speed_bias.tolist()}
 
     # ---- estimation -------------------------------------------------------------------------
@@ -152,7 +154,8 @@ class MPCWalker:
         q, v = self.robot.from_state(state)
         self._estimate(q, v)
         a = self.cfg.dcm_filter
-        self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
+        if np.all(np.isfinite(self.dcm_meas)):
+            self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
         if self.mode == WALK:
             self.heading_ref += self.command[2] * (t - self._t_last)
         self._t_last = t
@@ -228,9 +231,20 @@ class MPCWalker:
         self.heading = self.foot_yaw[stance]
         self.t_step = t
         self._com_at_step = self.com[:2].copy()
-        self.plan = self.planner.solve(self.xi, self.p_stance, stance, 0.0, self.heading, self._plan_command())
+        self._replan(0.0)
         target = self._swing_target()
         self.swing_curve.start(t, self.ankle[self.swing], target, t + self.plan.step_duration, self.stance_z)
+
+    def _replan(self, tau: float) -> None:
+        """Re-solve the step plan; a read-out the planner refuses (non-finite) keeps the previous
+        plan and is counted, so a bad tick never ends a run from inside the controller."""
+        try:
+            self.plan = self.planner.solve(self.xi, self.p_stance, self.stance, tau, self.heading,
+                                           self._plan_command())
+        except ValueError:
+            self.rejected_estimates += 1
+            if self.plan is None:
+                raise
 
     def _swing_target(self) -> np.ndarray:
         p1 = self.plan.footholds[0]
@@ -290,8 +304,7 @@ class MPCWalker:
                 return self._balance(state, t)
             tau = 0.0
         elif self._tick % cfg.replan_period == 0:
-            self.plan = self.planner.solve(self.xi, self.p_stance, self.stance, tau, self.heading,
-                                           self._plan_command())
+            self._replan(tau)
             self.swing_curve.update(t, self._swing_target(), self.t_step + self.plan.step_duration)
         pos, vel, acc = self.swing_curve.sample(t)
         w2 = self.omega ** 2

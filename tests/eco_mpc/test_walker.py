@@ -113,3 +113,25 @@ def test_other_back_ends_walk_the_same_gait(options):
     assert len(a) == len(b) >= 4
     np.testing.assert_allclose(a, b, atol=1e-4)
     assert other.stats()["qp_failures"] == 0
+
+
+def test_a_non_finite_read_out_mid_step_is_counted_not_raised():
+    from dataclasses import replace
+
+    from eco_mpc.simulator import Simulator
+
+    walker = make_controller("mpc")
+    sim = Simulator()
+    state = sim.reset("vendor_stance", 0)
+    walker.reset(state)
+    walker.set_command(0.1)
+    for _ in range(800):
+        state = sim.step(walker.step(state, state.t))
+    assert walker.mode == "walk"
+    bad = replace(state, q=np.full(16, np.nan))
+    walker.step(bad, bad.t)  # the QP falls back, the planner keeps its plan
+    walker.step(bad, bad.t + 0.001)
+    assert walker.stats()["qp_failures"] >= 1
+    assert np.all(np.isfinite(walker.xi))
+    cmd = walker.step(state, state.t + 0.002)
+    assert np.all(np.isfinite(cmd.tau_ff))
