@@ -21,6 +21,7 @@ from models.actuation import joint_to_motor_torque, joint_to_motor_velocity
 from models.bruce_data import MOTOR_TORQUE_CONSTANT, N_LEG
 
 GRAVITY = 9.81
+MIN_TRANSPORT_SPEED = 0.01  # m/s
 
 
 def power_terms(tau_legs: np.ndarray, qdot_legs: np.ndarray, winding_resistance: float) -> np.ndarray:
@@ -114,13 +115,14 @@ class EnergyMeter:
         return self.steps * self.dt
 
     def summary(self, distance_m: float, mass_kg: float) -> dict:
-        """Mean powers (W), energies (J), CoT and J/m over the metered window."""
+        """Mean powers (W), energies (J), CoT and J/m over the metered window. Below MIN_TRANSPORT_SPEED
+        the robot is not transporting itself (stepping in place, standing) and CoT and J/m are None."""
         t = self.duration_s
         if t <= 0:
             raise ValueError("EnergyMeter.summary: no steps were metered")
         mech, pos, motor, elec = self.energy_j / t
         speed = distance_m / t
-        moving = speed > 1e-3
+        moving = speed > MIN_TRANSPORT_SPEED
         return {
             "mech_power_w": float(mech), "positive_power_w": float(pos), "motor_power_w": float(motor),
             "electrical_power_w": float(elec), "winding_resistance_ohm": self.winding_resistance,

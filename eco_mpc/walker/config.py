@@ -16,14 +16,15 @@ def _in(owner: str, name: str, value: float, lo: float, hi: float) -> None:
 
 def _planner_defaults() -> StepPlannerConfig:
     # The reference's Ts = 0.24 s (bounds 0.20-0.28) walks, but a slower cadence halves the swing work;
-    # measured at 0.1 m/s: 6.3 W with the reference timing and 3.5 cm apex, 3.0 W with these.
+    # measured at 0.1 m/s: 6.3 W with the reference timing and 3.5 cm apex, 3.0 W with these (2 cm apex).
     return StepPlannerConfig(step_time=0.28, step_time_max=0.34)
 
 
 def _swing_defaults() -> SwingConfig:
-    # 2 cm of clearance on flat ground instead of 3.5 cm: the knee flexion of the swing is most of the
-    # knee's power
-    return SwingConfig(apex_height=0.02)
+    # 1.5 cm of clearance on flat ground instead of 3.5 cm, apex at 0.13 s instead of 0.10 s: the knee
+    # flexion of the swing is most of the knee's power (0.1 m/s: 3.0 W with a 2 cm apex at 0.10 s,
+    # 2.4 W with these); raise it for rough terrain
+    return SwingConfig(apex_height=0.015, apex_time=0.13)
 
 
 @dataclass
