@@ -17,10 +17,13 @@ normalized episode length reaches ``--target`` (0.9), the paper's linear thresho
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import platform
+import signal
 import sys
+import threading
 from pathlib import Path
 
 ALGO_NAMES = ("ppo", "ppo_shaped", "ppo_lag", "pid_lag", "p3o", "ipo", "ipo_eco", "crpo")
@@ -196,10 +199,11 @@ def run_training(args) -> dict:
               "backend": {"physics": "mujoco_cpu (exact bench PD at 1 kHz)", "gpu_backend": "not implemented"}}
     name = "config.json" if not (out / "config.json").exists() else f"config_resume_{start_iter:04d}.json"
     (out / name).write_text(json.dumps(config, indent=2, default=str))
-    try:
-        rows = runner.learn(args.iterations)
-    finally:
-        env.close()
+    with _sigterm_as_interrupt():
+        try:
+            rows = runner.learn(args.iterations)
+        finally:
+            env.close()
     last = rows[-1]
     summary = {"out": str(out), "algorithm": args.algo, "energy_limit_j": args.energy_limit,
                "iterations": int(last["iteration"]), "checkpoint": str(out / "latest.pt"),
@@ -212,8 +216,31 @@ def run_training(args) -> dict:
     return summary
 
 
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM (a scheduler's or `timeout`'s kill) ends training like Ctrl-C, so the runner still
+    writes its last completed iteration to latest.pt. Only the main thread can own a signal handler."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _raise(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def cmd_train(args) -> int:
-    summary = run_training(args)
+    try:
+        summary = run_training(args)
+    except KeyboardInterrupt:
+        print(f"eco-mpc train: interrupted; the last completed iteration is in {Path(args.out) / 'latest.pt'}",
+              file=sys.stderr)
+        return 130
     print(json.dumps(summary, default=str))
     return 0
 

@@ -122,48 +122,51 @@ class OnPolicyRunner:
         obs, critic_obs = self._t(obs_np), self._t(critic_np)
         bar = self._progress(num_iterations)
         alg.train_mode()
-        for _ in range(num_iterations):
-            start = time.perf_counter()
-            reward_sum, cost_sum, terms_sum, falls = 0.0, 0.0, {}, {}
-            env_time = 0.0
-            for _step in range(cfg.num_steps_per_env):
-                actions = alg.act(obs, critic_obs)
-                t_env = time.perf_counter()
-                obs_np, critic_np, rewards, costs, dones, timeouts, info = env.step(actions.cpu().numpy())
-                env_time += time.perf_counter() - t_env
-                obs, critic_obs = self._t(obs_np), self._t(critic_np)
-                alg.process_env_step(self._t(rewards), self._t(costs), self._t(dones), self._t(timeouts))
-                reward_sum += float(rewards.mean())
-                cost_sum += float(costs[:, 0].mean())
-                for k, v in info["reward_terms"].items():
-                    terms_sum[k] = terms_sum.get(k, 0.0) + v
-                for k, v in info["fall_counts"].items():
-                    falls[k] = falls.get(k, 0) + v
-                ep = info["episodes"]
-                self.ep_length.extend(ep["length"].tolist())
-                self.ep_return.extend(ep["return"].tolist())
-                self.ep_energy.extend(ep["energy_j"].tolist())
-                self.ep_timeout.extend(ep["timeout"].tolist())
-            collect_s = time.perf_counter() - start
-            alg.compute_returns(critic_obs)
-            t_learn = time.perf_counter()
-            metrics = alg.update()
-            learn_s = time.perf_counter() - t_learn
-            steps = cfg.num_steps_per_env
-            row = self._row(metrics, reward_sum / steps, cost_sum / steps, {k: v / steps for k, v in terms_sum.items()},
-                            falls, collect_s, learn_s, env_time)
-            self.rows.append(row)
-            self._log(row)
+        try:
+            for _ in range(num_iterations):
+                start = time.perf_counter()
+                reward_sum, cost_sum, terms_sum, falls = 0.0, 0.0, {}, {}
+                env_time = 0.0
+                for _step in range(cfg.num_steps_per_env):
+                    actions = alg.act(obs, critic_obs)
+                    t_env = time.perf_counter()
+                    obs_np, critic_np, rewards, costs, dones, timeouts, info = env.step(actions.cpu().numpy())
+                    env_time += time.perf_counter() - t_env
+                    obs, critic_obs = self._t(obs_np), self._t(critic_np)
+                    alg.process_env_step(self._t(rewards), self._t(costs), self._t(dones), self._t(timeouts))
+                    reward_sum += float(rewards.mean())
+                    cost_sum += float(costs[:, 0].mean())
+                    for k, v in info["reward_terms"].items():
+                        terms_sum[k] = terms_sum.get(k, 0.0) + v
+                    for k, v in info["fall_counts"].items():
+                        falls[k] = falls.get(k, 0) + v
+                    ep = info["episodes"]
+                    self.ep_length.extend(ep["length"].tolist())
+                    self.ep_return.extend(ep["return"].tolist())
+                    self.ep_energy.extend(ep["energy_j"].tolist())
+                    self.ep_timeout.extend(ep["timeout"].tolist())
+                collect_s = time.perf_counter() - start
+                alg.compute_returns(critic_obs)
+                t_learn = time.perf_counter()
+                metrics = alg.update()
+                learn_s = time.perf_counter() - t_learn
+                steps = cfg.num_steps_per_env
+                row = self._row(metrics, reward_sum / steps, cost_sum / steps, {k: v / steps for k, v in terms_sum.items()},
+                                falls, collect_s, learn_s, env_time)
+                self.rows.append(row)
+                self._log(row)
+                if bar is not None:
+                    bar.set_postfix(fps=f"{row['fps']:.0f}", reward=f"{row['mean_reward']:.3g}",
+                                    ep_len=f"{row['normalized_episode_length']:.2f}")
+                    bar.update(1)
+                if alg.iteration % cfg.save_interval == 0:
+                    self.save(self.out_dir / f"model_{alg.iteration:04d}.pt")
+        finally:
+            # an interrupted run (Ctrl-C, SIGTERM from the CLI) keeps its last completed iteration
             if bar is not None:
-                bar.set_postfix(fps=f"{row['fps']:.0f}", reward=f"{row['mean_reward']:.3g}",
-                                ep_len=f"{row['normalized_episode_length']:.2f}")
-                bar.update(1)
-            if alg.iteration % cfg.save_interval == 0:
-                self.save(self.out_dir / f"model_{alg.iteration:04d}.pt")
-        if bar is not None:
-            bar.close()
-        self.save(self.out_dir / f"model_{alg.iteration:04d}.pt")
-        self.save(self.out_dir / "latest.pt")
+                bar.close()
+            self.save(self.out_dir / f"model_{alg.iteration:04d}.pt")
+            self.save(self.out_dir / "latest.pt")
         if self._writer is not None:
             self._writer.flush()
         return self.rows

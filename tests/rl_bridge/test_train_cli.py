@@ -95,3 +95,27 @@ def test_train_search_through_dask(tmp_path):
     assert main(["train-search", "--energy-limits", "40,80", "--iterations", "1", "--workers", "2",
                  "--backend", "dask", "--out", str(out)] + TINY) == 0
     assert len(_rows(out / "search.csv")) == 2
+
+
+def test_a_terminated_training_keeps_its_last_iteration(tmp_path):
+    """SIGTERM (a scheduler's kill) still writes latest.pt, which loads as a policy."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "eco_mpc.cli", "train", "--algo", "ppo", "--envs", "4",
+                             "--iterations", "100000", "--steps-per-env", "5", "--no-progress", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list(out.glob("metrics.csv")):
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    from rl_bridge.policies import load_policy
+
+    assert load_policy(out / "latest.pt").action_dim == 10
