@@ -61,6 +61,15 @@ class Push:
         return self.start_s <= t < self.start_s + self.duration_s - 1e-12
 
 
+def total_push_force(pushes, t: float) -> np.ndarray:
+    """Sum of the forces (N, world) of the pushes acting at time t."""
+    f = np.zeros(3)
+    for p in pushes:
+        if p.active(t):
+            f += p.force
+    return f
+
+
 @dataclass
 class Simulator:
     config: SimConfig = field(default_factory=SimConfig)
@@ -151,11 +160,7 @@ class Simulator:
 
     def push_force(self, t: float) -> np.ndarray:
         """Total push force (N, world) acting at time t."""
-        f = np.zeros(3)
-        for p in self.pushes:
-            if p.active(t):
-                f += p.force
-        return f
+        return total_push_force(self.pushes, t)
 
     def step(self, command: ActuatorCommand) -> RobotState:
         """Advance one 1 kHz physics step under ``command`` and return the new read-out."""

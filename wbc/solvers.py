@@ -34,6 +34,17 @@ class QPBackend(ABC):
     def solve(self, H, g, A, b, C, l, u) -> tuple[np.ndarray, bool]:
         ...
 
+    def _stack_rows(self, A, b, C, l, u, infinity: float) -> None:
+        """Equalities A x = b and inequalities l <= C x <= u as one two-sided block lb <= A_full x <= ub
+        (into the back end's preallocated _Afull, _lb, _ub), infinite bounds capped at ``infinity``."""
+        ne = self.n_eq
+        self._Afull[:ne] = A
+        self._Afull[ne:] = C
+        self._lb[:ne] = b
+        self._ub[:ne] = b
+        self._lb[ne:] = np.maximum(l, -infinity)
+        self._ub[ne:] = np.minimum(u, infinity)
+
 
 class ProxQPBackend(QPBackend):
     """ProxQP dense: built on the first call, then updated in place and warm-started from the
@@ -130,13 +141,7 @@ class OSQPBackend(QPBackend):
                               verbose=False, warm_starting=True)
 
     def solve(self, H, g, A, b, C, l, u):
-        ne = self.n_eq
-        self._Afull[:ne] = A
-        self._Afull[ne:] = C
-        self._lb[:ne] = b
-        self._ub[:ne] = b
-        self._lb[ne:] = np.maximum(l, -self._osqp.constant("OSQP_INFTY"))
-        self._ub[ne:] = np.minimum(u, self._osqp.constant("OSQP_INFTY"))
+        self._stack_rows(A, b, C, l, u, self._osqp.constant("OSQP_INFTY"))
         px = H[self._p_rows, self._p_cols]
         ax = self._Afull.ravel(order="F")
         try:
@@ -178,13 +183,7 @@ class DAQPBackend(QPBackend):
         self._have_start = False
 
     def solve(self, H, g, A, b, C, l, u):
-        ne = self.n_eq
-        self._Afull[:ne] = A
-        self._Afull[ne:] = C
-        self._lb[:ne] = b
-        self._ub[:ne] = b
-        self._lb[ne:] = np.maximum(l, -BIG)
-        self._ub[ne:] = np.minimum(u, BIG)
+        self._stack_rows(A, b, C, l, u, BIG)
         try:
             x, _, exitflag, _ = self._daqp.solve(H, g, self._Afull, self._ub, self._lb, self._sense,
                                                  iter_limit=self.max_iter)

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from eco_mpc.simulator import total_push_force
 from eco_mpc.state import RobotState
 from eco_mpc.viz import overlays as ov
 from eco_mpc.viz.scene import RobotScene
@@ -61,21 +62,11 @@ class LiveViewer:
         return self.server.web_url
 
     def _draw_static(self) -> None:
-        vis = self.vis
-        ov.add_floor(vis)
-        self.scene.add_to(vis)
-        for path in ov.CONTACT_ARROWS:
-            ov.add_arrow(vis, path, ov.CONTACT_COLOUR)
-        ov.add_arrow(vis, ov.PUSH_ARROW, ov.PUSH_COLOUR, radius=0.007)
-        ov.add_markers(vis)
-        ov.setup_camera(vis)
+        ov.add_static_scene(self.vis, self.scene)
+        ov.setup_camera(self.vis)
 
     def push_force(self, t: float) -> np.ndarray:
-        f = np.zeros(3)
-        for p in self.pushes:
-            if p.active(t):
-                f += p.force
-        return f
+        return total_push_force(self.pushes, t)
 
     def on_step(self, state: RobotState, push_force=None) -> bool:
         """Queue ``state`` for drawing if 1/fps wall seconds have passed since the last; True if queued."""

@@ -235,3 +235,14 @@ def add_floor(vis) -> None:
                                mg.MeshLambertMaterial(color=0xffffff, map=texture))
     vis[FLOOR_PATH].set_transform(pose_matrix(np.array([0.0, 0.0, -0.005]), np.eye(3)))
     vis["/Grid"].set_property("visible", False)
+
+
+def add_static_scene(vis, scene) -> None:
+    """Floor, robot geometry, contact and push arrows and the CoM/DCM markers: what every view draws
+    before it poses anything."""
+    add_floor(vis)
+    scene.add_to(vis)
+    for path in CONTACT_ARROWS:
+        add_arrow(vis, path, CONTACT_COLOUR)
+    add_arrow(vis, PUSH_ARROW, PUSH_COLOUR, radius=0.007)
+    add_markers(vis)

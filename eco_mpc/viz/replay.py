@@ -28,12 +28,7 @@ class ReplayPainter:
         vis = self.vis
         vis[ROBOT_PATH].delete()
         vis[ov.OVERLAY_PATH].delete()
-        ov.add_floor(vis)
-        self.scene.add_to(vis)
-        for path in ov.CONTACT_ARROWS:
-            ov.add_arrow(vis, path, ov.CONTACT_COLOUR)
-        ov.add_arrow(vis, ov.PUSH_ARROW, ov.PUSH_COLOUR, radius=0.007)
-        ov.add_markers(vis)
+        ov.add_static_scene(vis, self.scene)
         ov.add_footsteps(vis, track.planned, planned=True)
         self._actual_paths = ov.add_footsteps(vis, track.actual, planned=False)
         ov.setup_camera(vis, track.base_pos[0, :2])
