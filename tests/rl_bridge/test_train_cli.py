@@ -119,3 +119,10 @@ def test_a_terminated_training_keeps_its_last_iteration(tmp_path):
     from rl_bridge.policies import load_policy
 
     assert load_policy(out / "latest.pt").action_dim == 10
+
+
+def test_cli_algorithm_names_are_the_registry_names():
+    from rl_bridge.algorithms.registry import ALGORITHMS
+    from rl_bridge.train_cli import ALGO_NAMES
+
+    assert set(ALGO_NAMES) == set(ALGORITHMS)
