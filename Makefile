@@ -11,7 +11,7 @@ export MUJOCO_GL ?= egl
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e ".[rl,dist,test]"
+	$(BIN)/pip install --quiet -e ".[rl,dist,gpu,test]"
 	touch $(STAMP)
 
 # The main job: the walker, headless, printing its summary.

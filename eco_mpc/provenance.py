@@ -9,10 +9,12 @@ from importlib import metadata
 
 
 def package_versions() -> dict:
-    out = {"python": platform.python_version()}
+    """Versions of Python, the platform and every package a result can depend on (absent ones left out)."""
+    out = {"python": platform.python_version(), "platform": platform.platform()}
     for dist, key in (("mujoco", "mujoco"), ("pin", "pinocchio"), ("numpy", "numpy"), ("scipy", "scipy"),
                       ("proxsuite", "proxsuite"), ("osqp", "osqp"), ("daqp", "daqp"), ("eco-mpc", "eco_mpc"),
-                      ("torch", "torch"), ("onnxruntime", "onnxruntime")):
+                      ("torch", "torch"), ("onnxruntime", "onnxruntime"), ("dask", "dask"), ("tqdm", "tqdm"),
+                      ("mujoco-warp", "mujoco_warp"), ("warp-lang", "warp")):
         try:
             out[key] = metadata.version(dist)
         except metadata.PackageNotFoundError:

@@ -11,7 +11,7 @@ import numpy as np
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
-from models.joint_order import mujoco_joint_names, permutation
+from models.joint_order import mujoco_addresses
 from models.loaders import load_mujoco
 
 
@@ -81,13 +81,7 @@ class Simulator:
             self.model.geom_friction[:, 0] = self.config.floor_friction
         self.data = mujoco.MjData(self.model)
         self.actuators = ActuatorInterface(self.actuator_config, self.config.dt)
-        names = mujoco_joint_names(self.model)
-        jidx = permutation(names, bd.JOINT_NAMES)
-        hinge_ids = [j for j in range(self.model.njnt) if self.model.joint(j).name in names]
-        self._qadr = np.array([self.model.jnt_qposadr[hinge_ids[i]] for i in jidx])
-        self._vadr = np.array([self.model.jnt_dofadr[hinge_ids[i]] for i in jidx])
-        act_joint = {self.model.actuator_trnid[a, 0]: a for a in range(self.model.nu)}
-        self._act = np.array([act_joint[hinge_ids[i]] for i in jidx])
+        self._qadr, self._vadr, self._act = mujoco_addresses(self.model)
         self._base_body = self.model.body("base_link").id
         self._floor = self.model.geom("floor").id
         self._foot_geoms = np.array([self.model.geom(n).id for n in bd.CONTACT_POINTS])

@@ -36,6 +36,24 @@ def mujoco_joint_names(model) -> list[str]:
             if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))]
 
 
+def mujoco_addresses(model, order: Sequence[str] = JOINT_NAMES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(qpos address, dof address, actuator index) of each joint of ``order`` in a MuJoCo model.
+
+    ``qpos[qadr]``, ``qvel[vadr]`` read the joints in ``order``; ``ctrl[act[j]] = tau[j]`` commands them.
+    Raises KeyError naming the joints missing from the model or from its actuators.
+    """
+    names = mujoco_joint_names(model)
+    idx = permutation(names, order)
+    hinge_ids = [j for j in range(model.njnt) if model.joint(j).name in names]
+    joint_ids = [hinge_ids[i] for i in idx]
+    act_of_joint = {int(model.actuator_trnid[a, 0]): a for a in range(model.nu)}
+    unactuated = [model.joint(j).name for j in joint_ids if j not in act_of_joint]
+    if unactuated:
+        raise KeyError(f"joints {unactuated} have no actuator in the model")
+    return (np.array([model.jnt_qposadr[j] for j in joint_ids]), np.array([model.jnt_dofadr[j] for j in joint_ids]),
+            np.array([act_of_joint[j] for j in joint_ids]))
+
+
 def pinocchio_joint_names(model) -> list[str]:
     """1-DoF joint names of a Pinocchio model in q order (universe and the free flyer left out)."""
     return [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq == 1]

@@ -20,11 +20,12 @@ import argparse
 import contextlib
 import csv
 import json
-import platform
 import signal
 import sys
 import threading
 from pathlib import Path
+
+from eco_mpc.provenance import package_versions
 
 # spelled out so that building the parser does not import torch; a test keeps it equal to the registry
 ALGO_NAMES = ("ppo", "ppo_shaped", "ppo_lag", "pid_lag", "p3o", "ipo", "ipo_eco", "crpo")
@@ -65,7 +66,11 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--envs", type=int, default=64, help="parallel environments")
     p.add_argument("--iterations", type=int, default=100, help="learning iterations")
     p.add_argument("--steps-per-env", type=int, default=60, help="env steps per env per iteration (ECO: 60)")
-    p.add_argument("--device", default="cpu", help="torch device: cpu or cuda (physics stays on the CPU)")
+    p.add_argument("--device", default="cpu", help="torch device of the networks: cpu or cuda")
+    p.add_argument("--physics-backend", choices=("mujoco_cpu", "mujoco_warp"), default="mujoco_cpu",
+                   help="physics: MuJoCo on CPU threads, or MuJoCo Warp (the [gpu] extra) on --physics-device")
+    p.add_argument("--physics-device", default="auto",
+                   help="mujoco_warp only: cuda, cuda:N, cpu (Warp's CPU device, for checking) or auto")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--episode-s", type=float, default=24.0, help="episode time limit (s)")
     p.add_argument("--vx", type=_range, default=(0.1, 0.1), help="forward command, value or low,high (m/s)")
@@ -90,7 +95,7 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
 
 def add_train_commands(subparsers) -> None:
     """Register ``train`` and ``train-search`` on an argparse subparsers object."""
-    p = subparsers.add_parser("train", help="train an ECO-style policy with constrained RL (CPU MuJoCo)")
+    p = subparsers.add_parser("train", help="train an ECO-style policy with constrained RL (MuJoCo on CPU, or MuJoCo Warp)")
     _add_training_options(p)
     p.add_argument("--energy-limit", type=float, default=60.0,
                    help="energy threshold b1 in J PER EPISODE of --episode-s (paper: 60 J over 24 s = 2.5 W)")
@@ -117,7 +122,8 @@ def build_env_config(args):
     from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig
 
     return EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
-                     physics_threads=args.physics_threads,
+                     physics_threads=args.physics_threads, backend=args.physics_backend,
+                     physics_device=args.physics_device,
                      randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
                      disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
                      commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate))
@@ -142,18 +148,6 @@ def build_algorithm_config(args, episode_steps: int):
     if args.algo == "ppo_shaped":
         parts["shaping"] = ShapingConfig(cost_weights=(args.energy_weight,))
     return default_config(args.algo, **parts), limit
-
-
-def package_versions() -> dict:
-    import importlib.metadata as md
-
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for name in ("eco-mpc", "numpy", "torch", "mujoco", "scipy", "tqdm", "dask"):
-        try:
-            out[name] = md.version(name)
-        except md.PackageNotFoundError:
-            out[name] = None
-    return out
 
 
 def run_training(args) -> dict:
@@ -195,7 +189,8 @@ def run_training(args) -> dict:
               "resumed_from": args.resume, "start_iteration": start_iter, "energy": energy,
               "env": env_cfg.to_dict(), "variant": runner.alg.variant(), "runner": runner.describe()["runner"],
               "versions": package_versions(),
-              "backend": {"physics": "mujoco_cpu (exact bench PD at 1 kHz)", "gpu_backend": "not implemented"}}
+              "backend": {"physics": env_cfg.backend, "device": getattr(env.backend, "device", "cpu"),
+                          "pd": "the bench's explicit PD at every 1 kHz physics step"}}
     name = "config.json" if not (out / "config.json").exists() else f"config_resume_{start_iter:04d}.json"
     (out / name).write_text(json.dumps(config, indent=2, default=str))
     with _sigterm_as_interrupt():

@@ -1,4 +1,4 @@
-"""Batched BRUCE training environment on the bench's MuJoCo model (CPU back end).
+"""Batched BRUCE training environment on the bench's MuJoCo model (MuJoCo on CPU, or MuJoCo Warp).
 
 ``BruceEnv(EnvConfig(...))``: ``reset() -> (obs, critic_obs)``, ``step(actions) -> (obs, critic_obs,
 rewards, costs, dones, timeouts, info)``. See :mod:`rl_bridge.env.bruce_env`.

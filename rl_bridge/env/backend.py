@@ -7,9 +7,9 @@ physics steps) under held PD targets. It evaluates, at EVERY physics step, the b
     tau_arm = clip(Kp_arm (q_arm0 - q) - Kd_arm qdot, -4, +4)
 
 (s the motor strength), with the new target taking effect ``delay`` physics steps into the policy
-step. Only the CPU MuJoCo back end exists (:mod:`rl_bridge.env.batched_mujoco`); a GPU back end
-(MJX or MuJoCo Warp) would implement the same four methods on device arrays. None is implemented or
-verified here.
+step. Back ends: :mod:`rl_bridge.env.batched_mujoco` (MuJoCo on CPU threads, float64, the bench's
+physics bit for bit) and :mod:`rl_bridge.env.batched_warp` (MuJoCo Warp, float32, on a CUDA device, or
+on Warp's CPU device for checking).
 """
 
 from __future__ import annotations

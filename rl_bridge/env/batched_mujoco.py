@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from models import bruce_data as bd
-from models.joint_order import mujoco_joint_names, permutation
+from models.joint_order import mujoco_addresses
 from models.loaders import load_mujoco
 from rl_bridge.env.backend import BatchState, PhysicsBackend
 
@@ -55,13 +55,7 @@ class MujocoCpuBackend(PhysicsBackend):
         self.models = ([copy.copy(m) for _ in range(self.num_envs)] if per_env_models
                        else [m] * self.num_envs)
         self.datas = [mujoco.MjData(mi) for mi in self.models]
-        names = mujoco_joint_names(m)
-        jidx = permutation(names, bd.JOINT_NAMES)
-        hinge_ids = [j for j in range(m.njnt) if m.joint(j).name in names]
-        self.qadr = np.array([m.jnt_qposadr[hinge_ids[i]] for i in jidx])
-        self.vadr = np.array([m.jnt_dofadr[hinge_ids[i]] for i in jidx])
-        act_joint = {m.actuator_trnid[a, 0]: a for a in range(m.nu)}
-        act = np.array([act_joint[hinge_ids[i]] for i in jidx])
+        self.qadr, self.vadr, act = mujoco_addresses(m)
         # ctrl[act[j]] = tau[j]  <=>  ctrl = tau[ctrl_from_joint]
         self.ctrl_from_joint = np.argsort(act)
         self.base_body = m.body("base_link").id

@@ -38,15 +38,20 @@ _COS_MAX_TILT = float(np.cos(np.radians(MAX_TILT_DEG)))
 
 
 def make_backend(cfg: EnvConfig) -> PhysicsBackend:
-    """The physics back end ``cfg.backend`` names (only ``'mujoco_cpu'`` is implemented)."""
+    """The physics back end ``cfg.backend`` names, on ``cfg.physics_device``."""
     if cfg.backend == "mujoco_cpu":
         return MujocoCpuBackend(cfg.num_envs, clamp_nm=cfg.clamp_nm, per_env_models=cfg.randomize,
                                 decimation=cfg.decimation, num_threads=cfg.physics_threads)
+    if cfg.backend == "mujoco_warp":
+        from rl_bridge.env.batched_warp import MujocoWarpBackend
+
+        return MujocoWarpBackend(cfg.num_envs, clamp_nm=cfg.clamp_nm, per_env_models=cfg.randomize,
+                                 decimation=cfg.decimation, device=cfg.physics_device)
     raise ValueError(f"EnvConfig.backend={cfg.backend!r} is not implemented")
 
 
 class BruceEnv:
-    """N BRUCE environments on the CPU MuJoCo back end (see the module docstring).
+    """N BRUCE environments on a physics back end (``EnvConfig.backend``; see the module docstring).
 
     Attributes: ``num_envs``, ``num_obs`` (600), ``num_critic_obs`` (195), ``num_actions`` (10),
     ``cost_names`` (('energy',)), ``max_episode_steps`` (2400 at 24 s).

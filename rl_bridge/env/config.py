@@ -167,7 +167,7 @@ class RewardConfig:
         self.tracking_sigma = check_scalar("RewardConfig.tracking_sigma", self.tracking_sigma, 0.0, 1e3)
 
 
-BACKENDS = ("mujoco_cpu",)
+BACKENDS = ("mujoco_cpu", "mujoco_warp")
 STEPPING = ("exact",)
 
 
@@ -175,10 +175,13 @@ STEPPING = ("exact",)
 class EnvConfig:
     """The whole environment: batch size, timing, episode length, and the parts above.
 
-    physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). backend: only
-    ``'mujoco_cpu'`` exists (a GPU back end would implement :class:`rl_bridge.env.backend.PhysicsBackend`);
-    stepping: only ``'exact'`` (the bench's explicit PD every 1 kHz step). physics_threads: threads
-    stepping the envs (MuJoCo releases the GIL in mj_step; results do not depend on it). episode_s: time limit
+    physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). backend:
+    ``'mujoco_cpu'`` (MuJoCo, float64, bitwise the bench's physics) or ``'mujoco_warp'`` (MuJoCo Warp,
+    float32, for GPUs; the ``[gpu]`` extra). physics_device: ``'auto'``, ``'cpu'``, ``'cuda'`` or
+    ``'cuda:N'``; only ``mujoco_warp`` runs anywhere but the CPU (``'auto'`` takes the first CUDA
+    device there, else Warp's CPU device). stepping: only ``'exact'`` (the bench's explicit PD every
+    1 kHz step). physics_threads: threads stepping the envs of ``mujoco_cpu`` (MuJoCo releases the GIL
+    in mj_step; results do not depend on it). episode_s: time limit
     (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
     one that ends by the bench's fall rule is not.
     """
@@ -193,6 +196,7 @@ class EnvConfig:
     gait_period_s: float = 0.55
     critic_history: int = 3
     backend: str = "mujoco_cpu"
+    physics_device: str = "auto"
     stepping: str = "exact"
     physics_threads: int = 1
     seed: int = 0
@@ -217,8 +221,14 @@ class EnvConfig:
         if not isinstance(self.critic_history, int) or not 1 <= self.critic_history <= 50:
             raise ValueError(f"EnvConfig.critic_history must be an integer in [1, 50], got {self.critic_history!r}")
         if self.backend not in BACKENDS:
-            raise ValueError(f"EnvConfig.backend={self.backend!r}: implemented back ends are {BACKENDS} "
-                             f"(a GPU back end would implement rl_bridge.env.backend.PhysicsBackend)")
+            raise ValueError(f"EnvConfig.backend={self.backend!r}: implemented back ends are {BACKENDS}")
+        dev = self.physics_device
+        cuda_name = isinstance(dev, str) and (dev == "cuda" or (dev.startswith("cuda:") and dev[5:].isdigit()))
+        if not isinstance(dev, str) or not (dev in ("auto", "cpu") or cuda_name):
+            raise ValueError(f"EnvConfig.physics_device must be 'auto', 'cpu', 'cuda' or 'cuda:N', got {dev!r}")
+        if self.backend == "mujoco_cpu" and cuda_name:
+            raise ValueError(f"EnvConfig.physics_device={dev!r}: the mujoco_cpu back end runs on the CPU only "
+                             f"(backend='mujoco_warp' runs on CUDA)")
         if self.stepping not in STEPPING:
             raise ValueError(f"EnvConfig.stepping must be one of {STEPPING}, got {self.stepping!r}")
         if isinstance(self.physics_threads, bool) or not isinstance(self.physics_threads, int) \
