@@ -144,6 +144,10 @@ def build_parser() -> argparse.ArgumentParser:
     from rl_bridge.train_cli import add_train_commands
 
     add_train_commands(sub)
+
+    from rl_bridge.runners.curves import add_curves_command
+
+    add_curves_command(sub)
     return parser
 
 

@@ -77,6 +77,10 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vy", type=_range, default=(0.0, 0.0), help="lateral command, value or low,high (m/s)")
     p.add_argument("--yaw-rate", type=_range, default=(-0.5, 0.5), 
                    help="yaw-rate command range (rad/s); write a negative low as --yaw-rate=-0.5,0.5")
+    p.add_argument("--rewards", choices=("table_i", "eco_code"), default="table_i",
+                   help="reward terms: the paper's Table I, or Table I plus the ECO code's extra terms "
+                        "(hard velocity tracking, low speed, velocity mismatch, base acceleration, feet "
+                        "distance) with the total clipped at 0")
     p.add_argument("--no-randomize", action="store_true", help="no domain randomization, no observation noise")
     p.add_argument("--no-disturbances", action="store_true", help="no pushes and velocity kicks")
     p.add_argument("--learning-rate", type=float, default=1e-5, help="Adam step (ECO: 1e-5)")
@@ -119,14 +123,15 @@ def add_train_commands(subparsers) -> None:
 
 def build_env_config(args):
     from rl_bridge.env import CommandConfig, EnvConfig, fixed_randomization, no_disturbances
-    from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig
+    from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig, reward_preset
 
     return EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
                      physics_threads=args.physics_threads, backend=args.physics_backend,
                      physics_device=args.physics_device,
                      randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
                      disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
-                     commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate))
+                     commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate),
+                     rewards=reward_preset(getattr(args, "rewards", "table_i")))
 
 
 def build_algorithm_config(args, episode_steps: int):

@@ -91,6 +91,7 @@ class BruceEnv:
         self.foot_pos = z((n, 2, 3))
         self.push_force = z((n, 3))
         self.last_kick = z((n, 3))
+        self.last_root_vel = z((n, 6))
         self.params = {"friction": np.ones(n), "payload_kg": z(n), "com_offset_m": z((n, 3))}
         self.episode_return = z(n)
         self.episode_energy = z(n)
@@ -130,6 +131,7 @@ class BruceEnv:
         self.target[ids] = self.q0_leg
         self.air_time[ids] = 0.0
         self.last_kick[ids] = 0.0
+        self.last_root_vel[ids] = 0.0  # the reset state is at rest
         self.push_force[ids] = 0.0
         self.episode_return[ids] = 0.0
         self.episode_energy[ids] = 0.0
@@ -166,13 +168,17 @@ class BruceEnv:
         rot = quat_to_matrix_batch(st.base_quat)
         rpy = quat_to_rpy_batch(st.base_quat)
         phase = self.episode_step * self.policy_dt / cfg.gait_period_s
+        root_vel = np.concatenate([st.base_lin_vel, np.einsum("nij,nj->ni", rot, st.base_ang_vel)], axis=1)
+        base_vel_change = self.last_root_vel - root_vel
+        self.last_root_vel = root_vel
         inputs = RewardInputs(
             command=self.commands, lin_vel_body=np.einsum("nji,nj->ni", rot, st.base_lin_vel),
             ang_vel_body=st.base_ang_vel, roll_pitch=rpy[:, :2], gravity_body=-rot[:, 2, :],
             base_height=st.base_pos[:, 2], q_leg=st.q[:, :N_LEG], q0_leg=self.q0_leg, foot_contact=foot_contact,
             foot_first_contact_air_time=first_air, foot_speed=foot_speed, foot_height=foot_height,
             foot_force=foot_force, stance_mask=stance_mask(phase), self_collisions=st.self_collisions,
-            action=a, last_action=self.last_action, last_last_action=self.last_last_action)
+            action=a, last_action=self.last_action, last_last_action=self.last_last_action,
+            foot_pos_xy=self.foot_pos[:, :, :2], base_vel_change=base_vel_change)
         rewards, terms = compute_rewards(inputs, cfg.rewards, self.policy_dt)
         costs = energy_cost(energy)
         self.episode_return += rewards

@@ -132,6 +132,25 @@ TABLE_I_SCALES: dict[str, float] = {
 }
 
 
+#: The ECO code's terms beyond Table I, with its scales (its knee-distance term is not implemented:
+#: the read-out has no knee positions). Use with ``only_positive=True``, as that code does.
+ECO_CODE_EXTRA_SCALES: dict[str, float] = {
+    "track_vel_hard": 0.5, "low_speed": 0.2, "vel_mismatch_exp": 0.5, "base_acc": 0.2, "feet_distance": 0.2,
+}
+
+REWARD_PRESETS = ("table_i", "eco_code")
+
+
+def reward_preset(name: str) -> "RewardConfig":
+    """``'table_i'``: the paper's Table I as printed; ``'eco_code'``: Table I plus the ECO code's extra
+    terms, with the total clipped at 0 from below."""
+    if name == "table_i":
+        return RewardConfig()
+    if name == "eco_code":
+        return RewardConfig(scales={**TABLE_I_SCALES, **ECO_CODE_EXTRA_SCALES}, only_positive=True)
+    raise ValueError(f"unknown reward preset {name!r}; known: {REWARD_PRESETS}")
+
+
 @dataclass
 class RewardConfig:
     """Reward terms by name with their scales (see :mod:`rl_bridge.env.rewards`), and their targets.
@@ -140,7 +159,9 @@ class RewardConfig:
     (the ECO code's choice). With ``scale_by_dt`` every scale is multiplied by the policy step (0.01 s),
     as the ECO code (legged_gym lineage) does, so an episode's return is a time integral.
     ``tracking_sigma`` is the w of phi(e, w) = exp(-w ||e||^2) for the two
-    tracking terms.
+    tracking terms. ``feet_distance_range_m`` (d_min, d_max) and ``low_speed_command_min`` (m/s) are
+    read by the ECO code's ``feet_distance`` and ``low_speed`` terms; their values here are ours, chosen
+    for BRUCE's 0.14 m stance width and the paper's 0.1 m/s command (the ECO code's own are not published).
     """
 
     scales: dict = field(default_factory=lambda: dict(TABLE_I_SCALES))
@@ -150,6 +171,8 @@ class RewardConfig:
     tracking_sigma: float = 10.0
     only_positive: bool = False
     scale_by_dt: bool = True
+    feet_distance_range_m: Range = (0.10, 0.25)
+    low_speed_command_min: float = 0.05
 
     def __post_init__(self):
         from rl_bridge.env.rewards import REWARD_TERMS
@@ -165,6 +188,10 @@ class RewardConfig:
         self.swing_height_target_m = check_scalar("RewardConfig.swing_height_target_m",
                                                   self.swing_height_target_m, 0.0, 0.2)
         self.tracking_sigma = check_scalar("RewardConfig.tracking_sigma", self.tracking_sigma, 0.0, 1e3)
+        self.feet_distance_range_m = check_range_pair("RewardConfig.feet_distance_range_m",
+                                                      self.feet_distance_range_m, 0.0, 1.0)
+        self.low_speed_command_min = check_scalar("RewardConfig.low_speed_command_min", self.low_speed_command_min,
+                                                  0.0, 1.0)
 
 
 BACKENDS = ("mujoco_cpu", "mujoco_warp")

@@ -1,4 +1,5 @@
-"""Reward terms of the ECO paper's Table I, one small function each, looked up by name.
+"""Reward terms of the ECO paper's Table I, and the extra terms of the ECO code, one small function each,
+looked up by name.
 
 Tracking metric phi(e, w) = exp(-w ||e||^2). Every term takes the :class:`RewardInputs` of a batch
 and the :class:`rl_bridge.env.config.RewardConfig`, and returns one value per env (N,), UNSCALED;
@@ -39,6 +40,9 @@ class RewardInputs:
     action: np.ndarray           # (N, 10) a_t
     last_action: np.ndarray      # (N, 10) a_{t-1}
     last_last_action: np.ndarray  # (N, 10) a_{t-2}
+    # read by the ECO code's extra terms only
+    foot_pos_xy: np.ndarray | None = None      # (N, 2, 2) m, world xy of (left, right) foot
+    base_vel_change: np.ndarray | None = None  # (N, 6) world (linear m/s, angular rad/s) change over the step
 
 
 def phi(e: np.ndarray, w: float) -> np.ndarray:
@@ -109,10 +113,61 @@ def action_smoothness(x: RewardInputs, cfg) -> np.ndarray:
     return np.sum(d1 * d1, 1) + np.sum(d2 * d2, 1) + 0.05 * np.sum(np.abs(x.action), 1)
 
 
+# --- the ECO code's extra terms (humanoid-gym lineage); not in Table I -----------------------------
+
+def _needs(x: RewardInputs, field: str, term: str) -> np.ndarray:
+    v = getattr(x, field)
+    if v is None:
+        raise ValueError(f"reward term {term!r} needs RewardInputs.{field}")
+    return v
+
+
+def track_vel_hard(x: RewardInputs, cfg) -> np.ndarray:
+    """(exp(-10 e_v) + exp(-10 e_w)) / 2 - 0.2 (e_v + e_w), e_v = ||c_xy - v_xy|| (m/s), e_w = |c_yaw - w_z|
+    (rad/s): NOT squared, so a robot standing still under a 0.1 m/s command loses 0.37 of the first part."""
+    e_v = np.linalg.norm(x.command[:, :2] - x.lin_vel_body[:, :2], axis=1)
+    e_w = np.abs(x.command[:, 2] - x.ang_vel_body[:, 2])
+    return 0.5 * (np.exp(-10.0 * e_v) + np.exp(-10.0 * e_w)) - 0.2 * (e_v + e_w)
+
+
+def low_speed(x: RewardInputs, cfg) -> np.ndarray:
+    """Forward speed against the command, piecewise: +1.2 within [0.5, 1.2] |c_x|, -1 below, 0 above,
+    -2 when it moves the other way; 0 for commands with |c_x| <= ``cfg.low_speed_command_min``."""
+    v, c = x.lin_vel_body[:, 0], x.command[:, 0]
+    too_low = np.abs(v) < 0.5 * np.abs(c)
+    too_high = np.abs(v) > 1.2 * np.abs(c)
+    r = np.where(too_low, -1.0, np.where(too_high, 0.0, 1.2))
+    r = np.where(np.sign(v) != np.sign(c), -2.0, r)
+    return r * (np.abs(c) > cfg.low_speed_command_min)
+
+
+def vel_mismatch_exp(x: RewardInputs, cfg) -> np.ndarray:
+    """(exp(-10 v_z^2) + exp(-5 ||w_xy||)) / 2: no bouncing, no rocking (body-frame velocities)."""
+    return 0.5 * (np.exp(-10.0 * x.lin_vel_body[:, 2] ** 2) + np.exp(-5.0 * np.linalg.norm(x.ang_vel_body[:, :2], axis=1)))
+
+
+def base_acc(x: RewardInputs, cfg) -> np.ndarray:
+    """exp(-3 ||delta (v, w)||) with the world-frame base twist change over one policy step."""
+    dv = _needs(x, "base_vel_change", "base_acc")
+    return np.exp(-3.0 * np.linalg.norm(dv, axis=1))
+
+
+def feet_distance(x: RewardInputs, cfg) -> np.ndarray:
+    """(exp(-100 |min(d - d_min, 0)|) + exp(-100 |max(d - d_max, 0)|)) / 2 with d the feet's xy distance
+    (m) and (d_min, d_max) = ``cfg.feet_distance_range_m``; each excess clipped at 0.5 m."""
+    p = _needs(x, "foot_pos_xy", "feet_distance")
+    d = np.linalg.norm(p[:, 0] - p[:, 1], axis=1)
+    lo, hi = cfg.feet_distance_range_m
+    below = np.clip(d - lo, -0.5, 0.0)
+    above = np.clip(d - hi, 0.0, 0.5)
+    return 0.5 * (np.exp(-100.0 * np.abs(below)) + np.exp(-100.0 * np.abs(above)))
+
+
 REWARD_TERMS: dict[str, Callable[[RewardInputs, object], np.ndarray]] = {
     f.__name__: f for f in (tracking_lin_vel, tracking_ang_vel, feet_air_time, foot_contact_velocity,
                             foot_clearance, feet_contact_number, orientation, feet_contact_forces,
-                            default_joint_pos, base_height, self_collision, action_smoothness)
+                            default_joint_pos, base_height, self_collision, action_smoothness,
+                            track_vel_hard, low_speed, vel_mismatch_exp, base_acc, feet_distance)
 }
 
 

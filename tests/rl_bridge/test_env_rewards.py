@@ -94,3 +94,54 @@ def test_energy_limit_units():
         energy_limit_for_estimate(60.0, "mean", 2400)
     with pytest.raises(ValueError, match="energy limit"):
         energy_limit_for_estimate(-1.0, "per_step", 2400)
+
+
+def test_eco_code_extra_terms_by_hand():
+    from rl_bridge.env.config import ECO_CODE_EXTRA_SCALES, TABLE_I_SCALES, reward_preset
+
+    # track_vel_hard: e_v = |(0.1, 0) - (0.0, 0.0)| = 0.1, e_w = |0.2 - 0.0| = 0.2
+    still = dict(lin_vel_body=np.zeros((1, 3)), ang_vel_body=np.zeros((1, 3)))
+    expected = 0.5 * (math.exp(-1.0) + math.exp(-2.0)) - 0.2 * 0.3
+    assert term("track_vel_hard", **still) == pytest.approx(expected)
+    assert term("track_vel_hard") == pytest.approx(1.0)
+    # low_speed under a 0.1 m/s command: 0.04 m/s too slow -1, 0.06 in band +1.2, 0.15 too fast 0, backwards -2
+    assert term("low_speed", **still) == -2.0  # sign(0) != sign(0.1): the ECO code counts standing as a mismatch
+    assert term("low_speed", lin_vel_body=np.array([[0.04, 0.0, 0.0]])) == -1.0
+    assert term("low_speed", lin_vel_body=np.array([[0.06, 0.0, 0.0]])) == 1.2
+    assert term("low_speed", lin_vel_body=np.array([[0.15, 0.0, 0.0]])) == 0.0
+    assert term("low_speed", lin_vel_body=np.array([[-0.1, 0.0, 0.0]])) == -2.0
+    assert term("low_speed", command=np.array([[0.04, 0.0, 0.0]]), **still) == 0.0  # below the command floor
+    # vel_mismatch_exp: v_z 0.2, w_xy (0.3, 0.4) -> (exp(-0.4) + exp(-2.5)) / 2
+    assert term("vel_mismatch_exp", lin_vel_body=np.array([[0.1, 0.0, 0.2]]),
+                ang_vel_body=np.array([[0.3, 0.4, 0.2]])) == pytest.approx(0.5 * (math.exp(-0.4) + math.exp(-2.5)))
+    # base_acc: |(0.3, 0, 0, 0, 0.4, 0)| = 0.5 -> exp(-1.5)
+    assert term("base_acc", base_vel_change=np.array([[0.3, 0, 0, 0, 0.4, 0]])) == pytest.approx(math.exp(-1.5))
+    # feet_distance with (0.10, 0.25): 0.14 apart is inside; 0.06 apart is 0.04 short; 0.30 apart 0.05 long
+    feet = lambda d: np.array([[[0.0, d / 2], [0.0, -d / 2]]])  # noqa: E731
+    assert term("feet_distance", foot_pos_xy=feet(0.14)) == pytest.approx(1.0)
+    assert term("feet_distance", foot_pos_xy=feet(0.06)) == pytest.approx(0.5 * (math.exp(-4.0) + 1.0))
+    assert term("feet_distance", foot_pos_xy=feet(0.30)) == pytest.approx(0.5 * (1.0 + math.exp(-5.0)))
+    with pytest.raises(ValueError, match="foot_pos_xy"):
+        term("feet_distance")
+    eco = reward_preset("eco_code")
+    assert eco.only_positive and eco.scales == {**TABLE_I_SCALES, **ECO_CODE_EXTRA_SCALES}
+    assert reward_preset("table_i").scales == TABLE_I_SCALES and not reward_preset("table_i").only_positive
+    with pytest.raises(ValueError, match="unknown reward preset"):
+        reward_preset("mine")
+    with pytest.raises(ValueError, match="feet_distance_range_m"):
+        RewardConfig(feet_distance_range_m=(0.3, 0.1))
+
+
+def test_the_env_feeds_the_eco_code_terms():
+    from rl_bridge.env import BruceEnv, EnvConfig
+    from rl_bridge.env.config import ECO_CODE_EXTRA_SCALES, reward_preset
+
+    env = BruceEnv(EnvConfig(num_envs=2, rewards=reward_preset("eco_code"), seed=1))
+    env.reset()
+    for _ in range(3):
+        _, _, rewards, _, _, _, info = env.step(np.zeros((2, 10)))
+        assert np.all(rewards >= 0.0) and set(ECO_CODE_EXTRA_SCALES) <= set(info["reward_terms"])
+    # a zero-action robot under a 0.1 m/s command is too slow (-1) or going backwards (-2), each scaled
+    # by 0.2 and the 10 ms step
+    assert -2.0 * 0.002 - 1e-12 <= info["reward_terms"]["low_speed"] <= -1.0 * 0.002 + 1e-12
+    env.close()
