@@ -13,7 +13,10 @@ Differences from :class:`rl_bridge.env.batched_mujoco.MujocoCpuBackend`, by cons
 - MuJoCo Warp computes in float32 (the CPU back end and the bench in float64), so trajectories agree
   to float32 round-off grown by the dynamics, not bit for bit (the test bounds the gap over a replay);
 - contacts and constraint rows are preallocated: ``contacts_per_env`` and ``constraints_per_env`` per
-  world (a fallen robot has more); worlds that overflowed are counted in ``overflow_steps``.
+  world (a fallen robot has more); worlds that overflowed are counted in ``overflow_steps`` (and MuJoCo
+  Warp prints which limit to raise);
+- a reset re-evaluates every world with one ``forward`` (MuJoCo Warp has no per-world forward), about
+  a tenth of a policy step's physics, once per step in which any env resets.
 
 Physical randomization uses MuJoCo Warp's batched model fields (one row per world for body mass and
 CoM, friction, contact damping ratio, joint friction loss and armature), set like the CPU back end's
