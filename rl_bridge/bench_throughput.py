@@ -18,11 +18,11 @@ from rl_bridge.env import BruceEnv, EnvConfig
 
 
 def measure(num_envs: int, steps: int, threads: int, seed: int = 0, backend: str = "mujoco_cpu",
-            device: str = "auto") -> dict:
+            device: str = "auto", cuda_graph: bool = False) -> dict:
     """Time ``steps`` policy steps of ``num_envs`` envs after warm-up steps (two: a CUDA graph is
     recorded on the second)."""
     env = BruceEnv(EnvConfig(num_envs=num_envs, physics_threads=threads, seed=seed, backend=backend,
-                             physics_device=device))
+                             physics_device=device, cuda_graph=cuda_graph))
     rng = np.random.default_rng(seed)
     try:
         env.reset()
@@ -47,18 +47,19 @@ def main(argv=None) -> int:
     p.add_argument("--threads", default="1,2", help="comma-separated physics thread counts (mujoco_cpu)")
     p.add_argument("--backend", choices=("mujoco_cpu", "mujoco_warp"), default="mujoco_cpu")
     p.add_argument("--device", default="auto", help="mujoco_warp: cuda, cuda:N, cpu or auto")
+    p.add_argument("--cuda-graph", action="store_true", help="mujoco_warp on CUDA: replay each policy step as a graph")
     p.add_argument("--physics-steps", type=int, default=20000,
                    help="about this many physics steps per measurement (at least 2 policy steps)")
     args = p.parse_args(argv)
     sizes = [int(v) for v in args.envs.split(",")]
     threads = [int(v) for v in args.threads.split(",")] if args.backend == "mujoco_cpu" else [1]
     print(f"CPU cores visible: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
-    print(f"back end: {args.backend}")
+    print(f"back end: {args.backend}" + (" (CUDA graph)" if args.cuda_graph else ""))
     print(f"{'envs':>6} {'threads':>7} {'device':>7} {'policy steps/s':>15} {'physics steps/s':>16}")
     for n in sizes:
         for t in threads:
             steps = max(2, args.physics_steps // (10 * n))
-            r = measure(n, steps, t, backend=args.backend, device=args.device)
+            r = measure(n, steps, t, backend=args.backend, device=args.device, cuda_graph=args.cuda_graph)
             print(f"{n:6d} {t:7d} {r['device']:>7} {r['policy_steps_per_s']:15.0f} {r['physics_steps_per_s']:16.0f}")
     return 0
 

@@ -71,6 +71,8 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
                    help="physics: MuJoCo on CPU threads, or MuJoCo Warp (the [gpu] extra) on --physics-device")
     p.add_argument("--physics-device", default="auto",
                    help="mujoco_warp only: cuda, cuda:N, cpu (Warp's CPU device, for checking) or auto")
+    p.add_argument("--cuda-graph", action="store_true",
+                   help="mujoco_warp on CUDA: record each policy step once as a CUDA graph and replay it")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--episode-s", type=float, default=24.0, help="episode time limit (s)")
     p.add_argument("--vx", type=_range, default=(0.1, 0.1), help="forward command, value or low,high (m/s)")
@@ -127,7 +129,7 @@ def build_env_config(args):
 
     return EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
                      physics_threads=args.physics_threads, backend=args.physics_backend,
-                     physics_device=args.physics_device,
+                     physics_device=args.physics_device, cuda_graph=getattr(args, "cuda_graph", False),
                      randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
                      disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
                      commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate),

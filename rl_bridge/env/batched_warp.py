@@ -6,7 +6,8 @@ times: one kernel evaluates the bench's actuator law for every world (see
 ``sum_j |tau_j qdot_j| dt``, and ``mujoco_warp.step`` advances every world by 1 ms. Two kernels then
 bin the contacts of the last physics step into the toe/heel slots and copy the sensors, so the
 read-out has the CPU back end's semantics (contacts, sensors and geom positions from the start of the
-last physics step). On CUDA the whole policy step is recorded once as a CUDA graph and replayed.
+last physics step). On CUDA the whole policy step can be recorded once as a CUDA graph and replayed
+(``cuda_graph=True``).
 
 Differences from :class:`rl_bridge.env.batched_mujoco.MujocoCpuBackend`, by construction:
 
@@ -195,12 +196,13 @@ class MujocoWarpBackend(PhysicsBackend):
         model_path: MJCF (default: the bench's ``models/assets/bruce.xml``).
         device: Warp device: ``'cuda:0'``, ``'cpu'`` or ``'auto'``.
         contacts_per_env, constraints_per_env: preallocated contacts and constraint rows per world.
-        cuda_graph: record the policy step as a CUDA graph (CUDA devices only).
+        cuda_graph: record the policy step as a CUDA graph and replay it (CUDA devices only; off by
+            default: that path has not yet run on a GPU here, the plain launches have, on Warp's CPU device).
     """
 
     def __init__(self, num_envs: int, clamp_nm: float = bd.ECO_TORQUE_CLAMP, per_env_models: bool = True,
                  model_path: str | None = None, decimation: int = 10, device: str = "auto",
-                 contacts_per_env: int = 32, constraints_per_env: int = 128, cuda_graph: bool = True):
+                 contacts_per_env: int = 32, constraints_per_env: int = 128, cuda_graph: bool = False):
         self.device = resolve_device(device)
         for name, v, lo, hi in (("num_envs", num_envs, 1, 1 << 20), ("contacts_per_env", contacts_per_env, 8, 4096),
                                 ("constraints_per_env", constraints_per_env, 16, 16384)):

@@ -46,7 +46,8 @@ def make_backend(cfg: EnvConfig) -> PhysicsBackend:
         from rl_bridge.env.batched_warp import MujocoWarpBackend
 
         return MujocoWarpBackend(cfg.num_envs, clamp_nm=cfg.clamp_nm, per_env_models=cfg.randomize,
-                                 decimation=cfg.decimation, device=cfg.physics_device)
+                                 decimation=cfg.decimation, device=cfg.physics_device,
+                                 cuda_graph=cfg.cuda_graph)
     raise ValueError(f"EnvConfig.backend={cfg.backend!r} is not implemented")
 
 

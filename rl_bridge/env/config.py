@@ -206,7 +206,8 @@ class EnvConfig:
     ``'mujoco_cpu'`` (MuJoCo, float64, bitwise the bench's physics) or ``'mujoco_warp'`` (MuJoCo Warp,
     float32, for GPUs; the ``[gpu]`` extra). physics_device: ``'auto'``, ``'cpu'``, ``'cuda'`` or
     ``'cuda:N'``; only ``mujoco_warp`` runs anywhere but the CPU (``'auto'`` takes the first CUDA
-    device there, else Warp's CPU device). stepping: only ``'exact'`` (the bench's explicit PD every
+    device there, else Warp's CPU device). cuda_graph: ``mujoco_warp`` on CUDA replays each policy step
+    as a recorded CUDA graph. stepping: only ``'exact'`` (the bench's explicit PD every
     1 kHz step). physics_threads: threads stepping the envs of ``mujoco_cpu`` (MuJoCo releases the GIL
     in mj_step; results do not depend on it). episode_s: time limit
     (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
@@ -224,6 +225,7 @@ class EnvConfig:
     critic_history: int = 3
     backend: str = "mujoco_cpu"
     physics_device: str = "auto"
+    cuda_graph: bool = False
     stepping: str = "exact"
     physics_threads: int = 1
     seed: int = 0
@@ -253,6 +255,8 @@ class EnvConfig:
         cuda_name = isinstance(dev, str) and (dev == "cuda" or (dev.startswith("cuda:") and dev[5:].isdigit()))
         if not isinstance(dev, str) or not (dev in ("auto", "cpu") or cuda_name):
             raise ValueError(f"EnvConfig.physics_device must be 'auto', 'cpu', 'cuda' or 'cuda:N', got {dev!r}")
+        if not isinstance(self.cuda_graph, bool):
+            raise ValueError(f"EnvConfig.cuda_graph must be true or false, got {self.cuda_graph!r}")
         if self.backend == "mujoco_cpu" and cuda_name:
             raise ValueError(f"EnvConfig.physics_device={dev!r}: the mujoco_cpu back end runs on the CPU only "
                              f"(backend='mujoco_warp' runs on CUDA)")

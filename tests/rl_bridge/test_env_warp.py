@@ -138,6 +138,8 @@ def test_overflowing_constraint_rows_are_counted():
 def test_bad_devices_and_sizes_are_named():
     with pytest.raises(ValueError, match="physics_device"):
         EnvConfig(backend="mujoco_warp", physics_device="tpu")
+    with pytest.raises(ValueError, match="cuda_graph"):
+        EnvConfig(backend="mujoco_warp", cuda_graph="yes")
     with pytest.raises(ValueError, match="CPU only"):
         EnvConfig(backend="mujoco_cpu", physics_device="cuda")
     with pytest.raises(ValueError, match="not available"):
