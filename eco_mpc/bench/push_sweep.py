@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import shutil
 import time
 from pathlib import Path
@@ -20,7 +19,7 @@ from eco_mpc.bench.bisection import bisect_max_force
 from eco_mpc.bench.cases import BenchSetup, PushCase, push_grid
 from eco_mpc.bench.controllers import build_controller, check_controllers, controller_identity
 from eco_mpc.bench.executor import run_cases
-from eco_mpc.bench.lip_bound import LipBoundConfig, lip_push_bound, side_label, swing_frame_direction
+from eco_mpc.bench.lip_bound import lip_push_bound, side_label
 from eco_mpc.bench.plant import configs, model_mass_kg
 from eco_mpc.bench.progress import Progress
 from eco_mpc.bench.push_trigger import LiftOffPushTrigger
@@ -108,16 +107,9 @@ def _base_row(case: PushCase) -> dict:
 
 def lip_columns(direction_deg: float, stance_side: str | None, phase: float, single_support_s: float | None,
                 speed: float, duration_s: float, mass_kg: float | None) -> dict:
-    cfg = LipBoundConfig(mass_kg=mass_kg) if mass_kg else LipBoundConfig()
-    if stance_side is None:
-        # both feet down: the foot on the push side can step out, as toward a swing side
-        a = math.radians(direction_deg)
-        d = math.degrees(math.atan2(abs(math.sin(a)), math.cos(a)))
-    else:
-        d = swing_frame_direction(direction_deg, stance_side)
-    b = lip_push_bound(d, phase, single_support_s, speed, cfg)
-    return {"lip_impulse_ns": b.impulse_ns, "lip_force_n": b.impulse_ns / duration_s,
-            "lip_velocity_mps": b.velocity_mps}
+    b = lip_push_bound(direction_deg, stance_side, phase, single_support_s, speed,
+                       mass_kg if mass_kg else 4.45)
+    return {"lip_impulse_ns": b.impulse, "lip_force_n": b.impulse / duration_s, "lip_velocity_mps": b.velocity}
 
 
 def run_push_case(case: PushCase) -> dict:

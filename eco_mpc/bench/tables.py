@@ -145,8 +145,9 @@ def push_markdown(rows, summary) -> str:
     lines = ["# Push sweep", "",
              f"Controller: {', '.join(controllers)}. Force pulses on the pelvis, direction in the heading "
              "frame (0 deg forward, 90 deg left). Largest force survived (bisection), the minimum over the "
-             "timings; J = F x duration. LIP bound: capturable impulse of the LIP for that direction, stance "
-             "side and phase, and the force that gives it over the pulse duration. '>=' marks a case that "
+             "timings; J = F x duration. LIP bound: capturable impulse of the LIP (at most two steps, no foot "
+             "crossing; planners.capturability) for that direction, stance side, phase and measured step time, "
+             "and the force that gives it over the pulse duration. '>=' marks a case that "
              "survived the largest force tried.", "",
              "| direction (deg) | duration (s) | phase | " + " | ".join(f"F {t} (N)" for t in timings)
              + " | min F (N) | J (N s) | side at min | LIP J (N s) | LIP F (N) |",

@@ -10,7 +10,7 @@ import pytest
 from eco_mpc.bench.bisection import bisect_max_force
 from eco_mpc.bench.cases import EnergyCase, PushCase, case_id, energy_grid, push_grid, seed_for_run
 from eco_mpc.bench.gait import GaitTracker, count_touchdowns
-from eco_mpc.bench.lip_bound import LipBoundConfig, lip_push_bound, side_label, swing_frame_direction
+from eco_mpc.bench.lip_bound import lip_push_bound, side_label
 from eco_mpc.bench.push_trigger import LiftOffPushTrigger
 from eco_mpc.bench.results import ResultsExist, ResultStore, read_csv
 
@@ -51,42 +51,58 @@ def test_bisection_edges():
 
 
 # ---- LIP bound -------------------------------------------------------------------------------------
-# omega = sqrt(9.81 / 0.365) = 5.18428 1/s; exp(-0.2 omega) = 0.354568; E = exp(0.24 omega) = 3.470248;
-# nominal lateral DCM lean at lift-off b_y = 0.08 / (E + 1) = 0.0178961 m; m = 4.45 kg, m omega = 23.0700.
+# omega = sqrt(9.81 / 0.365) = 5.18428 1/s; e = exp(-0.2 omega) = 0.354568 (earliest touchdown 0.20 s);
+# E = exp(0.24 omega) = 3.470248; nominal lateral DCM lean at lift-off dy / (E + 1) = 0.08 / 4.470248;
+# m omega = 4.45 x 5.18428. Reach: 0.20 forward/backward, lateral steps 0.04-0.20 on the swing side;
+# CoP 0.050 ahead of and 0.035 behind the ankle.
+OMEGA = math.sqrt(9.81 / 0.365)
+E_MIN = math.exp(-0.2 * OMEGA)
+M_OMEGA = 4.45 * OMEGA
+
+
+def _lean(step_time):
+    return 0.08 / (math.exp(OMEGA * step_time) + 1.0)
+
 
 def test_lip_bound_hand_computed():
-    cfg = LipBoundConfig()
-    assert cfg.omega == pytest.approx(5.184275, rel=1e-6)
-    # forward at lift-off, standing start: d = (0.20 - 0.05) 0.354568 + 0.05 = 0.103185 m -> 2.38049 N s
-    b = lip_push_bound(0.0, config=cfg)
-    assert b.dcm_margin_m == pytest.approx(0.103185, rel=1e-5)
-    assert b.impulse_ns == pytest.approx(2.38049, rel=1e-5)
-    assert b.velocity_mps == pytest.approx(0.534941, rel=1e-5)
-    # backward: (0.20 - 0.035) 0.354568 + 0.035 = 0.093504 m -> 2.15715 N s
-    assert lip_push_bound(180.0, config=cfg).impulse_ns == pytest.approx(2.15715, rel=1e-5)
-    # toward the swing side: 0.20 x 0.354568 - 0.0178961 = 0.0530175 m -> 1.22312 N s
-    assert lip_push_bound(90.0, config=cfg).impulse_ns == pytest.approx(1.22312, rel=1e-5)
-    # toward the stance side: (0.20 x 0.354568 - 0.04) 0.354568 + 0.0178961 = 0.0288571 m -> 0.665733 N s
-    assert lip_push_bound(270.0, config=cfg).impulse_ns == pytest.approx(0.665733, rel=1e-5)
-    # half-way through a 0.24 s single support: tau = 0.12 s, t_r = 0.08 s, exp(-0.08 omega) = 0.660538,
-    # lean 0.0178961 exp(0.12 omega) = 0.0333419: (0.0309137) 0.660538 + 0.0333419 = 0.0537567 m -> 1.24017 N s
-    assert lip_push_bound(270.0, 0.5, 0.24, config=cfg).impulse_ns == pytest.approx(1.24017, rel=1e-5)
-    # diagonal forward/swing: min(0.103185, 0.0530175) / sin 45 = 0.0749784 m -> 1.72975 N s
-    assert lip_push_bound(45.0, config=cfg).impulse_ns == pytest.approx(1.72975, rel=1e-5)
-    # walking at 0.1 m/s the forward lean 0.024 / (E - 1) = 0.00971562 m costs margin: 2.15635 N s
-    assert lip_push_bound(0.0, speed_mps=0.1, config=cfg).impulse_ns == pytest.approx(2.15635, rel=1e-5)
+    assert OMEGA == pytest.approx(5.184275, rel=1e-6)
+    e = E_MIN
+    # forward at lift-off, standing start, best of <= 2 steps: d = 0.05 + 0.20 e + 0.20 e^2 (CoP, then reach twice)
+    b = lip_push_bound(0.0, "r", 0.0, 0.24)
+    assert b.n_steps == 2 and b.dcm_margin == pytest.approx(0.05 + 0.2 * e + 0.2 * e * e, rel=1e-9)
+    assert b.impulse == pytest.approx(M_OMEGA * (0.05 + 0.2 * e + 0.2 * e * e), rel=1e-9)
+    assert b.velocity == pytest.approx(OMEGA * b.dcm_margin, rel=1e-12)
+    # backward: the heel's 0.035 instead of the toe's 0.05
+    assert lip_push_bound(180.0, "r", 0.0, 0.24).impulse == pytest.approx(M_OMEGA * (0.035 + 0.2 * e + 0.2 * e * e))
+    # toward the swing side (90 deg with the right foot in stance): one step, 0.20 e minus the lean
+    assert lip_push_bound(90.0, "r", 0.0, 0.24).impulse == pytest.approx(M_OMEGA * (0.2 * e - _lean(0.24)))
+    # toward the stance side: the first step lands at least 0.04 on its own side, the second does the work
+    inward = M_OMEGA * ((0.2 * e - 0.04) * e + _lean(0.24))
+    assert lip_push_bound(270.0, "r", 0.0, 0.24).impulse == pytest.approx(inward)
+    assert lip_push_bound(90.0, "l", 0.0, 0.24).impulse == pytest.approx(inward)  # the mirror case
+    assert inward == pytest.approx(0.665733, rel=1e-5)
+    # a slower measured cadence (0.28 s) leans less toward the swing side, which costs inward margin
+    assert lip_push_bound(270.0, "r", 0.0, 0.28).impulse == pytest.approx(M_OMEGA * ((0.2 * e - 0.04) * e + _lean(0.28)))
+    # both feet down: the foot on the push side steps out
+    assert lip_push_bound(90.0, None, 0.0, 0.24).impulse == pytest.approx(M_OMEGA * (0.2 * e - _lean(0.24)))
+    # walking at 0.1 m/s the forward lean 0.1 x 0.24 / (E - 1) costs forward margin
+    fwd_lean = 0.1 * 0.24 / (math.exp(OMEGA * 0.24) - 1.0)
+    assert lip_push_bound(0.0, "r", 0.0, 0.24, 0.1).impulse == pytest.approx(
+        M_OMEGA * (0.05 + 0.2 * e + 0.2 * e * e - fwd_lean))
     # the bound scales with the mass
-    assert lip_push_bound(0.0, config=LipBoundConfig(mass_kg=8.9)).impulse_ns == pytest.approx(2 * 2.38049, rel=1e-5)
+    assert lip_push_bound(0.0, "r", 0.0, 0.24, mass_kg=8.9).impulse == pytest.approx(2 * b.impulse)
 
 
 def test_lip_bound_stance_side_rises_late_in_step_and_validates():
-    early = lip_push_bound(270.0, 0.0, 0.24).impulse_ns
-    late = lip_push_bound(270.0, 0.75, 0.24).impulse_ns
+    early = lip_push_bound(270.0, "r", 0.0, 0.24).impulse
+    late = lip_push_bound(270.0, "r", 0.75, 0.24).impulse
     assert late > early
     with pytest.raises(ValueError, match="phase"):
-        lip_push_bound(0.0, phase=1.5)
-    with pytest.raises(ValueError, match="z_com"):
-        LipBoundConfig(z_com=-1.0)
+        lip_push_bound(0.0, "r", phase=1.5)
+    with pytest.raises(ValueError, match="single_support_s"):
+        lip_push_bound(0.0, "r", 0.0, -0.1)
+    with pytest.raises(ValueError, match="stance_side"):
+        lip_push_bound(0.0, "left")
 
 
 def test_side_labels():
@@ -97,7 +113,6 @@ def test_side_labels():
     assert side_label(225.0, "l") == "toward swing"
     assert side_label(0.0, "l") == side_label(180.0, "r") == "sagittal"
     assert side_label(90.0, None) == "lateral"
-    assert swing_frame_direction(90.0, "l") == 270.0 and swing_frame_direction(45.0, "r") == 45.0
 
 
 # ---- gait events and the push trigger ---------------------------------------------------------------
