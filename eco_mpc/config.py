@@ -81,6 +81,23 @@ def build(cls, values: dict | None, where: str = "", base=None):
         raise ConfigError(str(exc)) from exc
 
 
+def number_list(cast=float, kind: str = "numbers"):
+    """An argparse ``type`` for comma-separated numbers of one kind ('integers' or 'numbers'):
+    "0.1,0.2" -> (0.1, 0.2); anything else is refused with the text it got."""
+    import argparse
+
+    def parse(text: str) -> tuple:
+        try:
+            values = tuple(cast(v) for v in text.split(",") if v.strip())
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected comma-separated {kind}, got {text!r}") from None
+        if not values:
+            raise argparse.ArgumentTypeError(f"expected at least one of the {kind}, got {text!r}")
+        return values
+
+    return parse
+
+
 def load_yaml(path: str | Path) -> dict:
     p = Path(path)
     if not p.exists():

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from eco_mpc.config import number_list
 from rl_bridge.env import BruceEnv, EnvConfig
 
 
@@ -43,16 +44,18 @@ def measure(num_envs: int, steps: int, threads: int, seed: int = 0, backend: str
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m rl_bridge.bench_throughput", description=__doc__.splitlines()[0])
-    p.add_argument("--envs", default="64,256,1024", help="comma-separated batch sizes")
-    p.add_argument("--threads", default="1,2", help="comma-separated physics thread counts (mujoco_cpu)")
+    p.add_argument("--envs", type=number_list(int, "integers"), default=(64, 256, 1024),
+                   help="comma-separated batch sizes")
+    p.add_argument("--threads", type=number_list(int, "integers"), default=(1, 2),
+                   help="comma-separated physics thread counts (mujoco_cpu)")
     p.add_argument("--backend", choices=("mujoco_cpu", "mujoco_warp"), default="mujoco_cpu")
     p.add_argument("--device", default="auto", help="mujoco_warp: cuda, cuda:N, cpu or auto")
     p.add_argument("--cuda-graph", action="store_true", help="mujoco_warp on CUDA: replay each policy step as a graph")
     p.add_argument("--physics-steps", type=int, default=20000,
                    help="about this many physics steps per measurement (at least 2 policy steps)")
     args = p.parse_args(argv)
-    sizes = [int(v) for v in args.envs.split(",")]
-    threads = [int(v) for v in args.threads.split(",")] if args.backend == "mujoco_cpu" else [1]
+    sizes = list(args.envs)
+    threads = list(args.threads) if args.backend == "mujoco_cpu" else [1]
     print(f"CPU cores visible: {os.cpu_count()}; load average: {os.getloadavg()[0]:.2f}")
     print(f"back end: {args.backend}" + (" (CUDA graph)" if args.cuda_graph else ""))
     print(f"{'envs':>6} {'threads':>7} {'device':>7} {'policy steps/s':>15} {'physics steps/s':>16}")

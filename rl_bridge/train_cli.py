@@ -25,28 +25,15 @@ import sys
 import threading
 from pathlib import Path
 
+from eco_mpc.config import number_list
 from eco_mpc.provenance import package_versions
 
 # spelled out so that building the parser does not import torch; a test keeps it equal to the registry
 ALGO_NAMES = ("ppo", "ppo_shaped", "ppo_lag", "pid_lag", "p3o", "ipo", "ipo_eco", "crpo")
 
 
-def _number_list(cast, kind: str):
-    """argparse type for comma-separated numbers of one kind ('integers' or 'numbers')."""
-    def parse(text: str) -> tuple:
-        try:
-            values = tuple(cast(v) for v in text.split(",") if v.strip())
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected comma-separated {kind}, got {text!r}") from None
-        if not values:
-            raise argparse.ArgumentTypeError(f"expected at least one of the {kind}")
-        return values
-
-    return parse
-
-
-_int_list = _number_list(int, "integers")
-_float_list = _number_list(float, "numbers")
+_int_list = number_list(int, "integers")
+_float_list = number_list(float, "numbers")
 
 
 def _range(text: str) -> tuple[float, float]:

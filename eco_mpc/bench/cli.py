@@ -6,17 +6,7 @@ import argparse
 import os
 import sys
 
-from eco_mpc.config import ConfigError, load_run_sections
-
-
-def _floats(text: str, what: str) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError as exc:
-        raise ConfigError(f"{what}: expected comma-separated numbers, got {text!r}") from exc
-    if not values:
-        raise ConfigError(f"{what}: no value given")
-    return values
+from eco_mpc.config import ConfigError, load_run_sections, number_list
 
 
 def _setup(args):
@@ -82,7 +72,7 @@ def cmd_energy(args) -> int:
 
     _check_common(args)
     controllers = split_specs(args.controllers)
-    speeds = _floats(args.speeds, "--speeds")
+    speeds = list(args.speeds)
     store = run_energy_bench(controllers, speeds, args.runs, args.duration, args.settle, args.out,
                              workers=args.workers, backend=args.backend, scheduler=args.scheduler,
                              resume=args.resume, overwrite=args.overwrite, retry_failed=args.retry_failed,
@@ -100,11 +90,11 @@ def cmd_push(args) -> int:
 
     _check_common(args)
     timings = [t.strip() for t in args.timings.split(",") if t.strip()]
-    phases = [p / 100.0 for p in _floats(args.phases, "--phases")]
+    phases = [p / 100.0 for p in args.phases]
     if any(not (0.0 <= p < 1.0) for p in phases):
         raise ConfigError(f"--phases {args.phases}: percentages of single support must be in [0, 100)")
     store = run_push_sweep(args.controller, args.out, n_directions=args.directions,
-                           durations=_floats(args.durations, "--durations"), timings=timings, phases=phases,
+                           durations=list(args.durations), timings=timings, phases=phases,
                            speed=args.speed, max_force_n=args.max_force, resolution_n=args.resolution,
                            survive_s=args.survive, settle_s=args.settle, max_wait_s=args.max_wait, seed=args.seed,
                            workers=args.workers, backend=args.backend, scheduler=args.scheduler,
@@ -125,7 +115,7 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
     p = bsub.add_parser("energy", help="controllers x speeds x seeded runs, metered after a settle period")
     p.add_argument("--controllers", default="mpc",
                    help="comma-separated specs: mpc, stand, policy:PATH, py:MODULE:FACTORY")
-    p.add_argument("--speeds", default="0.10,0.15,0.20", help="forward speed commands (m/s)")
+    p.add_argument("--speeds", type=number_list(), default=(0.10, 0.15, 0.20), help="forward speed commands (m/s)")
     p.add_argument("--runs", type=int, default=10, help="seeded runs per controller and speed")
     p.add_argument("--duration", type=float, default=10.0, help="metered seconds after the settle period")
     p.add_argument("--settle", type=float, default=5.0, help="seconds walked before metering starts")
@@ -137,10 +127,10 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
     p = bsub.add_parser("push", help="largest push survived per direction, duration and gait timing")
     p.add_argument("--controller", default="mpc", help="mpc, stand, policy:PATH or py:MODULE:FACTORY")
     p.add_argument("--directions", type=int, default=8, help="directions at 360/N deg steps from forward")
-    p.add_argument("--durations", default="0.05,0.1,0.2", help="pulse durations (s)")
+    p.add_argument("--durations", type=number_list(), default=(0.05, 0.1, 0.2), help="pulse durations (s)")
     p.add_argument("--timings", default="left,right",
                    help="left, right (at that foot's lift-off from double stance), double_stance (at the settle time)")
-    p.add_argument("--phases", default="0", help="percent of single support after the lift-off, e.g. 0,25,50,75")
+    p.add_argument("--phases", type=number_list(), default=(0.0,), help="percent of single support after the lift-off, e.g. 0,25,50,75")
     p.add_argument("--speed", type=float, default=0.1, help="forward speed command (m/s)")
     p.add_argument("--max-force", type=float, default=200.0, help="largest force tried (N)")
     p.add_argument("--resolution", type=float, default=1.0, help="bisection resolution (N)")

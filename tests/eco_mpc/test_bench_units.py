@@ -197,3 +197,27 @@ def test_result_store_sorted_atomic_and_resumable(tmp_path):
     assert again.done("c1") and not again.done("c9")
     fresh = ResultStore(tmp_path, "r", cols, sort_key=lambda r: r["x"], overwrite=True)
     assert fresh.rows == {} and not (tmp_path / "r.csv").exists()
+
+
+# ---- command lines ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("argv, option", [
+    (["bench", "energy", "--speeds", "0.1,fast", "--out", "x"], "--speeds"),
+    (["bench", "push", "--durations", ",", "--out", "x"], "--durations"),
+    (["train", "--actor-hidden", "64,sixty", "--out", "x"], "--actor-hidden"),
+])
+def test_bad_number_lists_are_refused_naming_the_option(argv, option, capsys):
+    from eco_mpc.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert option in err and ("comma-separated" in err or "at least one" in err)
+
+
+def test_number_list_parses():
+    from eco_mpc.config import number_list
+
+    assert number_list()("0.1, 0.2,") == (0.1, 0.2)
+    assert number_list(int, "integers")("64,256") == (64, 256)
