@@ -16,6 +16,7 @@ import numpy as np
 
 from eco_mpc.config import number_list
 from rl_bridge.env import BruceEnv, EnvConfig
+from rl_bridge.env.config import BACKENDS
 
 
 def measure(num_envs: int, steps: int, threads: int, seed: int = 0, backend: str = "mujoco_cpu",
@@ -48,7 +49,7 @@ def main(argv=None) -> int:
                    help="comma-separated batch sizes")
     p.add_argument("--threads", type=number_list(int, "integers"), default=(1, 2),
                    help="comma-separated physics thread counts (mujoco_cpu)")
-    p.add_argument("--backend", choices=("mujoco_cpu", "mujoco_warp"), default="mujoco_cpu")
+    p.add_argument("--backend", choices=BACKENDS, default="mujoco_cpu")
     p.add_argument("--device", default="auto", help="mujoco_warp: cuda, cuda:N, cpu or auto")
     p.add_argument("--cuda-graph", action="store_true", help="mujoco_warp on CUDA: replay each policy step as a graph")
     p.add_argument("--physics-steps", type=int, default=20000,

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from eco_mpc.config import number_list
 from eco_mpc.provenance import package_versions
+from rl_bridge.env.config import BACKENDS, REWARD_PRESETS
 
 # spelled out so that building the parser does not import torch; a test keeps it equal to the registry
 ALGO_NAMES = ("ppo", "ppo_shaped", "ppo_lag", "pid_lag", "p3o", "ipo", "ipo_eco", "crpo")
@@ -54,7 +55,7 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--iterations", type=int, default=100, help="learning iterations")
     p.add_argument("--steps-per-env", type=int, default=60, help="env steps per env per iteration (ECO: 60)")
     p.add_argument("--device", default="cpu", help="torch device of the networks: cpu or cuda")
-    p.add_argument("--physics-backend", choices=("mujoco_cpu", "mujoco_warp"), default="mujoco_cpu",
+    p.add_argument("--physics-backend", choices=BACKENDS, default="mujoco_cpu",
                    help="physics: MuJoCo on CPU threads, or MuJoCo Warp (the [gpu] extra) on --physics-device")
     p.add_argument("--physics-device", default="auto",
                    help="mujoco_warp only: cuda, cuda:N, cpu (Warp's CPU device, for checking) or auto")
@@ -66,7 +67,7 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vy", type=_range, default=(0.0, 0.0), help="lateral command, value or low,high (m/s)")
     p.add_argument("--yaw-rate", type=_range, default=(-0.5, 0.5), 
                    help="yaw-rate command range (rad/s); write a negative low as --yaw-rate=-0.5,0.5")
-    p.add_argument("--rewards", choices=("table_i", "eco_code"), default="table_i",
+    p.add_argument("--rewards", choices=REWARD_PRESETS, default="table_i",
                    help="reward terms: the paper's Table I, or Table I plus the ECO code's extra terms "
                         "(hard velocity tracking, low speed, velocity mismatch, base acceleration, feet "
                         "distance) with the total clipped at 0")
@@ -116,11 +117,11 @@ def build_env_config(args):
 
     return EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
                      physics_threads=args.physics_threads, backend=args.physics_backend,
-                     physics_device=args.physics_device, cuda_graph=getattr(args, "cuda_graph", False),
+                     physics_device=args.physics_device, cuda_graph=args.cuda_graph,
                      randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
                      disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
                      commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate),
-                     rewards=reward_preset(getattr(args, "rewards", "table_i")))
+                     rewards=reward_preset(args.rewards))
 
 
 def build_algorithm_config(args, episode_steps: int):
