@@ -12,7 +12,7 @@ from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from models.loaders import load_mujoco
+from models.loaders import ground_base_height, load_mujoco
 
 
 @dataclass
@@ -126,22 +126,15 @@ class Simulator:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
         self.data.qpos[self._qadr] = q_joints
-        self.nominal_base_height = self._ground_base_height()
+        self.nominal_base_height = ground_base_height(self.model, self.data, self._foot_geoms)
         if self.config.init_joint_noise > 0:
             q_joints[: bd.N_LEG] += self._rng.normal(0.0, self.config.init_joint_noise, bd.N_LEG)
             self.data.qpos[self._qadr] = q_joints
         self.data.qpos[2] = 0.0
-        self.data.qpos[2] = self._ground_base_height()
+        self.data.qpos[2] = ground_base_height(self.model, self.data, self._foot_geoms)
         self.pushes = []
         mujoco.mj_forward(self.model, self.data)
         return self.read_state()
-
-    def _ground_base_height(self) -> float:
-        """Base height at which the lowest contact sphere just touches the floor."""
-        self.data.qpos[2] = 0.0
-        mujoco.mj_kinematics(self.model, self.data)
-        lowest = min(self.data.geom_xpos[g][2] for g in self._foot_geoms)
-        return float(-lowest + bd.CONTACT_SPHERE_RADIUS)
 
     def add_push(self, push: Push) -> None:
         self.pushes.append(push)

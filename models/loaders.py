@@ -89,6 +89,18 @@ def load_pinocchio(path: str | os.PathLike | None = None, require_bruce_joints: 
     return model
 
 
+def ground_base_height(model, data, point_geoms) -> float:
+    """Base height (m) at which the lowest of the contact spheres ``point_geoms`` just touches the floor,
+    for the joints and base orientation already in ``data.qpos`` (the bench's rule; sets qpos[2] = 0 and
+    runs the kinematics)."""
+    import mujoco
+
+    data.qpos[2] = 0.0
+    mujoco.mj_kinematics(model, data)
+    lowest = min(data.geom_xpos[g][2] for g in point_geoms)
+    return float(-lowest + bd.CONTACT_SPHERE_RADIUS)
+
+
 def write_assets() -> None:
     """Regenerate models/assets/bruce.xml and bruce.urdf from the figures."""
     from models.mjcf import build_mjcf, standing_qpos

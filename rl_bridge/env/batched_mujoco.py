@@ -23,7 +23,7 @@ import numpy as np
 
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from models.loaders import load_mujoco
+from models.loaders import ground_base_height, load_mujoco
 from rl_bridge.env.backend import BatchState, PhysicsBackend
 
 N_LEG = bd.N_LEG
@@ -117,13 +117,6 @@ class MujocoCpuBackend(PhysicsBackend):
                                                                    if "armature_add" in params else 0.0)
 
     # --- reset ---------------------------------------------------------------------------------
-    def _ground_base_height(self, m, d) -> float:
-        """Base height at which the lowest contact sphere just touches the floor (the bench's rule)."""
-        d.qpos[2] = 0.0
-        mujoco.mj_kinematics(m, d)
-        lowest = min(d.geom_xpos[g][2] for g in self.point_geoms)
-        return float(-lowest + bd.CONTACT_SPHERE_RADIUS)
-
     def reset_envs(self, env_ids, joint_pos, base_quat) -> np.ndarray:
         env_ids = np.asarray(env_ids, dtype=int)
         heights = np.zeros(len(env_ids))
@@ -132,7 +125,7 @@ class MujocoCpuBackend(PhysicsBackend):
             mujoco.mj_resetData(m, d)
             d.qpos[3:7] = base_quat[k]
             d.qpos[self.qadr] = joint_pos[k]
-            heights[k] = self._ground_base_height(m, d)
+            heights[k] = ground_base_height(m, d, self.point_geoms)
             d.qpos[2] = heights[k]
             mujoco.mj_forward(m, d)
             self._tau[i] = 0.0

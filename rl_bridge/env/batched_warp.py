@@ -34,7 +34,7 @@ import numpy as np
 
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from models.loaders import load_mujoco
+from models.loaders import ground_base_height, load_mujoco
 from rl_bridge.env.backend import BatchState, PhysicsBackend
 
 try:  # the [gpu] extra
@@ -299,9 +299,7 @@ class MujocoWarpBackend(PhysicsBackend):
             d.qpos[:] = m.qpos0
             d.qpos[3:7] = base_quat[k]
             d.qpos[self.qadr] = joint_pos[k]
-            d.qpos[2] = 0.0
-            mujoco.mj_kinematics(m, d)
-            heights[k] = -min(d.geom_xpos[g][2] for g in self.point_geoms) + bd.CONTACT_SPHERE_RADIUS
+            heights[k] = ground_base_height(m, d, self.point_geoms)
             d.qpos[2] = heights[k]
             qpos_new[k] = d.qpos
         mask = np.zeros(self.num_envs, dtype=bool)
