@@ -38,11 +38,11 @@ def make_controller(spec: str, **options):
 
     if spec == "stand":
         cfg = options.pop("stand_config", None) or build(StandConfig, options, "controller")
-        from eco_mpc.controller import JointPDController
+        from eco_mpc.controllers.joint_pd import JointPDController
 
         return JointPDController(bd.POSES[cfg.pose], kp=cfg.kp, kd=cfg.kd)
     if spec == "mpc":
-        from eco_mpc.walker import MPCWalker, WalkerConfig
+        from eco_mpc.controllers.walker import MPCWalker, WalkerConfig
 
         return MPCWalker(build(WalkerConfig, options, "controller"))
     if spec.startswith("policy:") or spec == "policy":
@@ -50,7 +50,7 @@ def make_controller(spec: str, **options):
         if not path:
             raise ValueError("a policy controller needs a path: 'policy:PATH' or --policy PATH")
         from rl_bridge.policies import load_policy
-        from rl_bridge.policy_controller import PolicyController
+        from eco_mpc.controllers.policy import PolicyController
 
         return PolicyController(load_policy(path), **options)
     if spec.startswith("py:"):

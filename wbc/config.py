@@ -8,7 +8,7 @@ forces in N, friction coefficient dimensionless.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -154,21 +154,3 @@ def standing_wbc_config(**overrides) -> WBCConfig:
                   fz_min=0.0)
     values.update(overrides)
     return WBCConfig(**values)
-
-
-@dataclass
-class BalanceConfig:
-    """BalanceController settings: CoM xy over the support centre (plus ``com_offset_xy``, m), CoM
-    height held at its value on reset (or ``com_height`` m above the mean contact height), base
-    level with the yaw of reset. The QP profile defaults to :func:`standing_wbc_config`."""
-
-    wbc: WBCConfig = field(default_factory=standing_wbc_config)
-    feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
-    com_offset_xy: tuple = (0.0, 0.0)
-    com_height: float | None = None
-
-    def __post_init__(self):
-        _check_len("BalanceConfig", "com_offset_xy", self.com_offset_xy, 2)
-        _check_range("BalanceConfig", "com_offset_xy", self.com_offset_xy, -0.1, 0.1)
-        if self.com_height is not None:
-            _check_range("BalanceConfig", "com_height", self.com_height, 0.1, 0.6)

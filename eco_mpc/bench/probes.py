@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
-from eco_mpc.controller import JointPDController
+from eco_mpc.controllers.joint_pd import JointPDController
 from models import bruce_data as bd
 
 

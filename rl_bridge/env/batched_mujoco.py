@@ -6,7 +6,7 @@ calling ``mj_step``. With ``num_threads > 1`` each thread runs its chunk's ten p
 (``mj_step`` releases the GIL), synchronising once per policy step. Joint positions and velocities
 are gathered with one ``np.stack`` over views of each MjData's buffers. Because the integrator (implicitfast), the torque law and the order of
 floating-point operations are the bench's, a single env without randomization reproduces
-:class:`eco_mpc.simulator.Simulator` under :class:`rl_bridge.policy_controller.PolicyController`
+:class:`eco_mpc.simulator.Simulator` under :class:`eco_mpc.controllers.policy.PolicyController`
 step for step (the equivalence test checks it to 1e-9).
 
 MuJoCo position actuators (``nstep`` inside MuJoCo, or ``mujoco.rollout`` across threads) would be

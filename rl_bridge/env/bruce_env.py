@@ -12,7 +12,7 @@ One :meth:`BruceEnv.step` is one policy step (10 ms):
 5. envs that ended are reset (new randomization and command) and their observation is the first of
    the new episode.
 
-Observation timing matches :class:`rl_bridge.policy_controller.PolicyController`: the k-th
+Observation timing matches :class:`eco_mpc.controllers.policy.PolicyController`: the k-th
 observation of an episode is taken at t = k * 10 ms with the action of step k - 1 as "previous action".
 """
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from eco_mpc.actuator import ActuatorCommand
-from eco_mpc.controller import JointPDController
+from eco_mpc.controllers.joint_pd import JointPDController
 from eco_mpc.falls import detect_fall, tilt_deg
 from eco_mpc.registry import StandConfig, make_controller
 from eco_mpc.runner import run_controller

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from planners.bench_planner import WALK_COMMANDS, record_replan_sequence, replay
+from planners.qp_sequence import WALK_COMMANDS, record_replan_sequence, replay
 from planners.config import StepPlannerConfig
 from planners.footstep_planner import DCMStepPlanner
 from planners.plan import plan_offline

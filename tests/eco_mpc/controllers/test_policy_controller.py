@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from eco_mpc.actuator import ActuatorConfig
-from eco_mpc.controller import Controller
+from eco_mpc.controllers.protocol import Controller
 from eco_mpc.falls import detect_fall
 from eco_mpc.runner import CommandEvent, run_controller
 from eco_mpc.simulator import SimConfig, Simulator
@@ -15,7 +15,7 @@ from rl_bridge.exporters import export_onnx, export_torchscript
 from rl_bridge.networks import ActorCritic
 from rl_bridge.observations import LEGGED_GYM_SPEC
 from rl_bridge.policies import Policy, load_policy
-from rl_bridge.policy_controller import PolicyController, PolicyControllerConfig
+from eco_mpc.controllers.policy import PolicyController, PolicyControllerConfig
 
 Q0 = bd.POSES["eco_default"]
 KP = np.array(bd.ECO_KP_LEG * 2)

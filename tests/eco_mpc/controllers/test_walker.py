@@ -11,7 +11,7 @@ import pytest
 
 from eco_mpc.registry import make_controller
 from eco_mpc.runner import CommandEvent, run_controller
-from eco_mpc.walker import MPCWalker, WalkerConfig
+from eco_mpc.controllers.walker import MPCWalker, WalkerConfig
 
 GOLDEN = Path(__file__).parent / "golden" / "walk_vx0.10_seed0.json"
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from eco_mpc.controller import Controller
+from eco_mpc.controllers.protocol import Controller
 from eco_mpc.falls import detect_fall
 from eco_mpc.simulator import Push, Simulator
-from wbc.balance import BalanceController
+from eco_mpc.controllers.balance import BalanceController
 
 
 def _run(robot, seconds: float, push: Push | None = None, seed: int = 0):

@@ -1,4 +1,4 @@
-"""Throughput of the training environment: ``python -m rl_bridge.bench_throughput [--backend mujoco_warp]``.
+"""Throughput of the training environment: ``python -m benchmarks.train_throughput [--backend mujoco_warp]``.
 
 Prints, for each batch size, policy steps per second (env steps, 10 ms of simulated time each) and
 physics steps per second (1 kHz MuJoCo steps, ten per policy step), with the full environment
@@ -44,7 +44,7 @@ def measure(num_envs: int, steps: int, threads: int, seed: int = 0, backend: str
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m rl_bridge.bench_throughput", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m benchmarks.train_throughput", description=__doc__.splitlines()[0])
     p.add_argument("--envs", type=number_list(int, "integers"), default=(64, 256, 1024),
                    help="comma-separated batch sizes")
     p.add_argument("--threads", type=number_list(int, "integers"), default=(1, 2),

@@ -1,4 +1,4 @@
-"""Timing of the MPC walker's whole 1 kHz loop: python -m eco_mpc.walker.bench_loop [--speed V] [--duration S]
+"""Timing of the MPC walker's whole 1 kHz loop: python -m benchmarks.walker_loop [--speed V] [--duration S]
 
 One seeded walk on the MuJoCo bench (the loop of ``eco-mpc walk``, without recording), then:
   whole loop: real-time factor = simulated seconds / wall seconds of run_controller;

@@ -1,4 +1,4 @@
-"""Timing of the viewer's parts: ``python -m eco_mpc.viz.bench [--seconds S]``.
+"""Timing of the viewer's parts: ``python -m benchmarks.viz_timing [--seconds S]``.
 
 Prints: the replay track build time for an S-second stand run, the animation build time, one live
 frame's drawing time (kinematics + transforms to the server), and one headless Chromium screenshot.

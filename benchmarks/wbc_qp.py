@@ -1,4 +1,4 @@
-"""Whole-body QP timing per back end: python -m wbc.bench_wbc [--ticks N]
+"""Whole-body QP timing per back end: python -m benchmarks.wbc_qp [--ticks N]
 
 Two QP sequences of realistic states:
   double stance: the states of a closed-loop MuJoCo run of the BalanceController (standing, then a
@@ -19,7 +19,7 @@ import numpy as np
 from eco_mpc.simulator import Push, Simulator
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
-from wbc.balance import BalanceController
+from eco_mpc.controllers.balance import BalanceController
 from wbc.config import SOLVERS, WBCConfig
 from wbc.controller import WholeBodyController
 from wbc.targets import SwingTarget, WBCTargets

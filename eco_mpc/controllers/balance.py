@@ -4,15 +4,35 @@ and sees only RobotState."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
-from wbc.config import BalanceConfig
+from wbc.config import JointFeedbackConfig, WBCConfig, _check_len, _check_range, standing_wbc_config
 from wbc.controller import WholeBodyController
 from wbc.targets import WBCTargets, quat_wxyz_to_matrix
 from wbc.tasks import rot_z
+
+
+@dataclass
+class BalanceConfig:
+    """BalanceController settings: CoM xy over the support centre (plus ``com_offset_xy``, m), CoM
+    height held at its value on reset (or ``com_height`` m above the mean contact height), base
+    level with the yaw of reset. The QP profile defaults to :func:`standing_wbc_config`."""
+
+    wbc: WBCConfig = field(default_factory=standing_wbc_config)
+    feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
+    com_offset_xy: tuple = (0.0, 0.0)
+    com_height: float | None = None
+
+    def __post_init__(self):
+        _check_len("BalanceConfig", "com_offset_xy", self.com_offset_xy, 2)
+        _check_range("BalanceConfig", "com_offset_xy", self.com_offset_xy, -0.1, 0.1)
+        if self.com_height is not None:
+            _check_range("BalanceConfig", "com_height", self.com_height, 0.1, 0.6)
 
 
 class BalanceController:

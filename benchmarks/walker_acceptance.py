@@ -1,6 +1,6 @@
 """The walker's acceptance runs, printed as a table (figures to report; nothing is asserted here).
 
-    python -m eco_mpc.walker.acceptance [--workers 2] [--quick]
+    python -m benchmarks.walker_acceptance [--workers 2] [--quick]
 
 Runs: 20 s at vx = 0.10, 0.15, 0.20 m/s for seeds 0, 1, 2; 30 s stepping in place; start - walk -
 stop - walk; 20 s turning at 10 deg/s and vx 0.05 m/s; 1 N s pushes (10 N for 0.1 s) forward,

@@ -19,7 +19,7 @@ import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
-from eco_mpc.walker.config import WalkerConfig
+from eco_mpc.controllers.walker.config import WalkerConfig
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from planners.footstep_planner import DCMStepPlanner
