@@ -65,15 +65,12 @@ def main(argv=None) -> int:
 
 
 def _state(run, i):
-    import numpy as np
-
-    from eco_mpc.state import RobotState
+    from eco_mpc.state import GroundTruth
 
     tr = run.trajectory
-    return RobotState(t=float(tr["t"][i]), q=tr["q"][i], qdot=tr["qdot"][i], base_pos=tr["base_pos"][i],
+    return GroundTruth(t=float(tr["t"][i]), q=tr["q"][i], qdot=tr["qdot"][i], base_pos=tr["base_pos"][i],
                       base_quat=tr["base_quat"][i], base_lin_vel=tr["base_lin_vel"][i],
-                      base_ang_vel=tr["base_ang_vel"][i], imu_gyro=np.zeros(3), imu_acc=np.zeros(3),
-                      imu_quat=tr["base_quat"][i], contact=tr["contact"][i], contact_force=tr["contact_force"][i],
+                      base_ang_vel=tr["base_ang_vel"][i], contact=tr["contact"][i], contact_force=tr["contact_force"][i],
                       tau=tr["tau"][i])
 
 

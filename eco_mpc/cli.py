@@ -20,23 +20,34 @@ def _add_run_options(p: argparse.ArgumentParser, default_duration: float) -> Non
 
 
 def _configs(args):
+    """(SimConfig, actuator overrides, controller section). The actuator section holds OVERRIDES of
+    the controller's own actuator settings (a policy's torque clamp stays unless named); they are
+    checked here against a default actuator so a bad value fails before any simulation."""
     from eco_mpc.actuator import ActuatorConfig
     from eco_mpc.simulator import SimConfig
 
     values = load_run_sections(args.config, args.set)
     sim = build(SimConfig, values.get("sim"), "sim")
-    actuator = build(ActuatorConfig, values["actuator"], "actuator") if "actuator" in values else None
-    return sim, actuator, values.get("controller") or {}
+    overrides = values.get("actuator") or {}
+    if not isinstance(overrides, dict):
+        raise ConfigError(f"actuator: expected a section of fields, got {overrides!r}")
+    checked = build(ActuatorConfig, overrides, "actuator")
+    return sim, {k: getattr(checked, k) for k in overrides}, values.get("controller") or {}
 
 
 def _print_summary(summary: dict, as_json: bool) -> None:
     keys = ("controller", "fell", "fall_reason", "duration_s", "sim_time_s", "mean_speed_mps", "lateral_drift_m",
             "yaw_drift_deg", "mech_power_w", "positive_power_w", "motor_power_w", "cot", "energy_per_m_j",
-            "base_height_m", "steps", "qp_failures", "wbc_tick_ms", "real_time_factor", "mass_kg", "seed")
-    for k in keys:
-        if k in summary and summary[k] is not None:
-            v = summary[k]
+            "base_height_m", "real_time_factor", "mass_kg", "seed", "privileged")
+    stats_keys = ("steps", "qp_failures", "wbc_tick_ms")
+    stats = summary.get("controller_stats") or {}
+    for k, v in [(k, summary.get(k)) for k in keys] + [(k, stats.get(k)) for k in stats_keys]:
+        if v is not None:
             print(f"  {k:18s} {v:.4g}" if isinstance(v, float) else f"  {k:18s} {v}")
+    est = summary.get("estimation")
+    if est:
+        print(f"  {'estimation':18s} base velocity error {est.get('base_vel_xy_mps_rms', float('nan')):.4f} m/s rms, "
+              f"tilt {est.get('tilt_deg_rms', float('nan')):.2f} deg rms")
     if as_json:
         print(dumps(summary))
 
@@ -49,7 +60,7 @@ def cmd_stand(args) -> int:
     stand = build(StandConfig, ctrl_values, "controller")
     controller = make_controller("stand", stand_config=stand)  # the pose is needed below too
     result = run_controller(controller, args.duration, seed=args.seed, pose=stand.pose, sim_config=sim,
-                            actuator_config=actuator)
+                            actuator_overrides=actuator)
     if args.out:
         result.save(args.out)
     print(f"eco-mpc stand: {args.duration:g} s, seed {args.seed}")
@@ -79,7 +90,7 @@ def cmd_walk(args) -> int:
         viewer = LiveViewer()
     try:
         result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
-                                sim_config=sim, actuator_config=actuator, commands=commands,
+                                sim_config=sim, actuator_overrides=actuator, commands=commands,
                                 window_start_s=min(args.window_start, args.duration / 2),
                                 on_step=viewer.on_step if viewer else None)
     finally:

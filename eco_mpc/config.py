@@ -49,6 +49,15 @@ def _coerce(value, annotation, where: str):
     return value
 
 
+def check_ranges(obj, ranges) -> None:
+    """Raise ValueError naming ``Class.field=value`` and the range for the first field of ``obj``
+    outside its closed range; ``ranges`` is an iterable of (field, lo, hi)."""
+    for name, lo, hi in ranges:
+        v = getattr(obj, name)
+        if not (lo <= v <= hi):
+            raise ValueError(f"{type(obj).__name__}.{name}={v} is outside [{lo}, {hi}]")
+
+
 def build(cls, values: dict | None, where: str = "", base=None):
     """Instantiate dataclass ``cls`` from a (nested) dict, rejecting unknown keys.
 

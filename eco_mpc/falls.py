@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from eco_mpc.state import RobotState
+from eco_mpc.state import GroundTruth
 
 HEIGHT_FRACTION = 0.6
 MAX_TILT_DEG = 45.0
@@ -20,7 +20,7 @@ def tilt_deg(base_quat_wxyz) -> float:
     return math.degrees(math.acos(min(1.0, max(-1.0, cos_tilt))))
 
 
-def detect_fall(state: RobotState, nominal_base_height: float) -> str | None:
+def detect_fall(state: GroundTruth, nominal_base_height: float) -> str | None:
     """Why the robot has fallen, or None: base under 0.6 of its nominal height, tilt over 45 deg,
     or a non-foot contact with the floor. Called every 1 kHz step, so it works on plain floats."""
     px, py, pz = (float(v) for v in state.base_pos)

@@ -41,3 +41,20 @@ def to_jsonable(obj):
 
 def dumps(obj) -> str:
     return json.dumps(to_jsonable(obj), sort_keys=False, allow_nan=False)
+
+
+def git_commit(path=None) -> str | None:
+    """The commit of the source tree this package runs from ("<sha>+dirty" with local changes), or
+    None outside a git checkout."""
+    import subprocess
+    from pathlib import Path
+
+    root = Path(path) if path is not None else Path(__file__).resolve().parent.parent
+    try:
+        sha = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return sha + ("+dirty" if dirty else "")

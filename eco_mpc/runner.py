@@ -1,16 +1,17 @@
-"""Run one controller on the MuJoCo bench: step, meter, detect falls, record, summarise.
+"""Run one controller on the MuJoCo bench: step, sense, meter, detect falls, record, summarise.
 
-The runner owns the simulator; the controller sees only RobotState and answers with ActuatorCommands.
+The runner owns the simulator; the controller sees only the SensorReadout and answers with
+ActuatorCommands. The verdict (fell, speed, power, mass, ...) is the bench's alone
+(:mod:`eco_mpc.verdict`); the controller's own statistics go under ``controller_stats``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -18,9 +19,10 @@ import numpy as np
 from eco_mpc.actuator import ActuatorConfig
 from eco_mpc.energy import EnergyMeter
 from eco_mpc.falls import detect_fall
-from eco_mpc.provenance import dumps, package_versions
+from eco_mpc.provenance import dumps
 from eco_mpc.simulator import Push, SimConfig, Simulator
-from eco_mpc.state import RobotState
+from eco_mpc.state import GroundTruth
+from eco_mpc.verdict import EstimationError, measure, wrap_angle, yaw_of
 
 
 @dataclass(frozen=True)
@@ -53,164 +55,113 @@ class RunResult:
         return out
 
 
-def yaw_of(quat_wxyz: np.ndarray) -> float:
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
-def _wrap_angle(a: float) -> float:
-    """a wrapped to (-pi, pi] (rad), as the angle of exp(i a)."""
-    return math.atan2(math.sin(a), math.cos(a))
-
-
-def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.ndarray = "vendor_stance",
+def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.ndarray | None = None,
                    sim_config: SimConfig | None = None, actuator_config: ActuatorConfig | None = None,
                    commands: list[CommandEvent] | None = None, pushes: list[Push] | None = None,
                    window_start_s: float = 0.0, stop_on_fall: bool = True, record: bool = True,
-                   winding_resistance: float = 0.2, on_step=None, push_triggers=None) -> RunResult:
+                   winding_resistance: float = 0.2, on_step=None, push_triggers=None,
+                   actuator_overrides: dict | None = None) -> RunResult:
     """Run ``controller`` for ``duration_s`` seconds of simulated time at 1 kHz.
 
-    Power, speed and CoT are averaged over [window_start_s, end]. A fall ends the run early when
-    ``stop_on_fall`` (the summary says so). ``on_step(state)`` is called after each physics step
-    (e.g. a live viewer). Each of ``push_triggers`` is called with every new state and returns the
-    pushes to start now (e.g. at a foot's lift-off, seen in the contact flags); the runner adds them.
+    The controller receives only the :class:`SensorReadout` of each tick (its ``truth`` is filled
+    only when the controller declares ``privileged = True``, a labelled ablation). The bench reads the
+    :class:`GroundTruth` for the meters, the fall rule, the recorder, ``on_step`` (e.g. a live viewer)
+    and ``push_triggers`` (each called with every new ground truth, returning pushes to start now).
+
+    The start pose defaults to the controller's own (``start_pose``). The actuator is the
+    controller's own (``controller.actuator_config()``, e.g. a policy's 8.5 N m clamp) with
+    ``actuator_overrides`` (field -> value) applied on top; an explicit ``actuator_config`` replaces
+    it whole. Power, speed and CoT are averaged over [window_start_s, end]. A fall ends the run early
+    when ``stop_on_fall`` (the summary says so).
     """
     if not (0.0 < duration_s <= 3600.0):
         raise ValueError(f"duration_s={duration_s} must be in (0, 3600]")
     if not (0.0 <= window_start_s < duration_s):
         raise ValueError(f"window_start_s={window_start_s} must be in [0, duration_s={duration_s})")
-    if actuator_config is None:
-        actuator_config = getattr(controller, "actuator_config", lambda: ActuatorConfig())()
+    actuator_config = resolve_actuator_config(controller, actuator_config, actuator_overrides)
+    if pose is None:
+        pose = getattr(controller, "start_pose", "vendor_stance")
+    privileged = bool(getattr(controller, "privileged", False))
     sim = Simulator(sim_config or SimConfig(), actuator_config)
-    state = sim.reset(pose, seed)
+    truth = sim.reset(pose, seed)
     for p in pushes or []:
         sim.add_push(p)
     events = sorted(commands or [], key=lambda e: e.t_s)
     set_command = getattr(controller, "set_command", None)
-    controller.reset(state)
+    sensors = sim.sense()
+    controller.reset(replace(sensors, truth=truth) if privileged else sensors)
+    estimate = getattr(controller, "estimated_state", None)
+    est_err = EstimationError() if estimate is not None else None
     meter = EnergyMeter(dt=sim.dt, winding_resistance=winding_resistance)
     n_steps = int(round(duration_s / sim.dt))
     window_step = int(round(window_start_s / sim.dt))
     rec = _Recorder(n_steps) if record else None
     fall_reason, fall_time = None, None
-    window_state = state if window_step == 0 else None
+    window_truth = truth if window_step == 0 else None
     k_event = 0
-    yaw_prev, yaw_total = yaw_of(state.base_quat), 0.0
+    yaw_prev, yaw_total = yaw_of(truth.base_quat), 0.0
     wall0 = time.perf_counter()
-    k = 0
     for k in range(n_steps):
-        while k_event < len(events) and events[k_event].t_s <= state.t + 1e-9:
+        while k_event < len(events) and events[k_event].t_s <= truth.t + 1e-9:
             ev = events[k_event]
             if set_command is not None:
                 set_command(ev.vx, ev.vy, ev.yaw_rate, stop=ev.stop)
             k_event += 1
-        command = controller.step(state, state.t)
-        state = sim.step(command)
-        yaw_now = yaw_of(state.base_quat)
-        yaw_total += _wrap_angle(yaw_now - yaw_prev)
+        command = controller.step(replace(sensors, truth=truth) if privileged else sensors, sensors.t)
+        if est_err is not None:
+            est_err.add(estimate(), truth)
+        truth = sim.step(command)
+        sensors = sim.sense()
+        yaw_now = yaw_of(truth.base_quat)
+        yaw_total += wrap_angle(yaw_now - yaw_prev)
         yaw_prev = yaw_now
         if k + 1 > window_step:
-            meter.update(state.tau, state.qdot)
+            # the meters read the true joint velocities, never the encoders
+            meter.update(truth.tau, truth.qdot)
         if k + 1 == window_step:
-            window_state = state
+            window_truth = truth
         if rec is not None:
-            rec.add(state, sim.push_force(state.t - sim.dt))
+            rec.add(truth, sim.push_force(truth.t - sim.dt))
         if on_step is not None:
-            on_step(state)
+            on_step(truth)
         for trigger in push_triggers or ():
-            for p in trigger(state):
+            for p in trigger(truth):
                 sim.add_push(p)
-        reason = detect_fall(state, sim.nominal_base_height)
+        reason = detect_fall(truth, sim.nominal_base_height)
         if reason is not None and fall_reason is None:
-            fall_reason, fall_time = reason, state.t
+            fall_reason, fall_time = reason, truth.t
             if stop_on_fall:
                 break
     wall = time.perf_counter() - wall0
-    summary = _summary(controller, sim, seed, duration_s, state, window_state, meter,
-                       fall_reason, fall_time, wall, events, window_start_s, float(np.degrees(yaw_total)))
-    summary["pushes"] = [dataclasses.asdict(p) for p in sim.pushes]
+    verdict = measure(sim, seed, duration_s, truth, window_truth, meter, fall_reason, fall_time, wall, events,
+                      window_start_s, float(np.degrees(yaw_total)))
+    summary = {
+        "controller": getattr(controller, "name", type(controller).__name__),
+        "controller_config": controller.config() if hasattr(controller, "config") else {},
+        **verdict.to_dict(),
+        "privileged": privileged,
+        "estimation": est_err.summary() if est_err is not None else None,
+        # the controller's own statistics, under their own key: they never overwrite the bench's fields
+        "controller_stats": dict(controller.stats()) if hasattr(controller, "stats") else {},
+        "pushes": [dataclasses.asdict(p) for p in sim.pushes],
+    }
     trajectory = rec.arrays() if rec is not None else {}
     return RunResult(summary, trajectory)
 
 
-def _summary(controller, sim, seed, duration_s, state, window_state, meter, fall_reason,
-             fall_time, wall, events, window_start_s, yaw_change_deg) -> dict:
-    mass = sim.total_mass
-    out = {
-        "controller": getattr(controller, "name", type(controller).__name__),
-        "controller_config": controller.config() if hasattr(controller, "config") else {},
-        "duration_s": duration_s,
-        "fell": fall_reason is not None,
-        "fall_reason": fall_reason,
-        "fall_time_s": fall_time,
-    }
-    if window_state is not None and meter.steps > 0:
-        heading0 = yaw_of(window_state.base_quat)
-        d = state.base_pos[:2] - window_state.base_pos[:2]
-        # distance along the mean heading of the window, so turning runs count their arc progress
-        forward = _forward_progress(window_state, state)
-        energy = meter.summary(distance_m=max(forward, 0.0), mass_kg=mass)
-        out.update({k: energy[k] for k in ("mech_power_w", "positive_power_w", "motor_power_w",
-                                            "electrical_power_w", "winding_resistance_ohm", "eco_energy_j",
-                                            "metered_s", "cot", "energy_per_m_j")})
-        out["mean_speed_mps"] = forward / meter.duration_s
-        c, s = np.cos(heading0), np.sin(heading0)
-        # sideways displacement in the window's initial heading frame, less what vy commanded; a
-        # turning run has no straight line to drift from, so it reports none
-        t0 = window_state.t
-        turn_deg = np.degrees(_commanded_integral(events, t0, state.t, "yaw_rate"))
-        out["lateral_drift_m"] = (None if abs(turn_deg) > 5.0 else
-                                  float(-s * d[0] + c * d[1] - _commanded_integral(events, t0, state.t, "vy")))
-    else:
-        out.update({"mech_power_w": None, "positive_power_w": None, "motor_power_w": None,
-                    "mean_speed_mps": None, "cot": None, "energy_per_m_j": None})
-    commanded_yaw = _commanded_yaw_deg(events, state.t)
-    out.update({
-        "window_start_s": window_start_s,
-        "yaw_change_deg": yaw_change_deg,
-        "commanded_yaw_change_deg": commanded_yaw,
-        "yaw_drift_deg": yaw_change_deg - commanded_yaw,
-        "base_height_m": float(state.base_pos[2]),
-        "nominal_base_height_m": sim.nominal_base_height,
-        "sim_time_s": float(state.t),
-        "wall_time_s": wall,
-        "real_time_factor": float(state.t / wall) if wall > 0 else None,
-        "mass_kg": mass,
-        "seed": seed,
-        "versions": package_versions(),
-        "actuator": sim.actuator_config,
-        "sim": sim.config,
-    })
-    if hasattr(controller, "stats"):
-        out.update(controller.stats())
-    return out
-
-
-def _forward_progress(s0: RobotState, s1: RobotState) -> float:
-    """Distance travelled along the base heading, integrated from the start/end heading average."""
-    y0, y1 = yaw_of(s0.base_quat), yaw_of(s1.base_quat)
-    ym = np.arctan2(np.sin(y0) + np.sin(y1), np.cos(y0) + np.cos(y1))
-    d = s1.base_pos[:2] - s0.base_pos[:2]
-    dyaw = np.angle(np.exp(1j * (y1 - y0)))
-    chord = float(np.cos(ym) * d[0] + np.sin(ym) * d[1])
-    # a chord of a circular arc under-reads the arc by sin(a/2)/(a/2)
-    half = abs(dyaw) / 2
-    return chord / (np.sin(half) / half) if half > 1e-6 else chord
-
-
-def _commanded_integral(events: list[CommandEvent], t_start: float, t_end: float, field: str) -> float:
-    """Integral of a piecewise-constant command component over [t_start, t_end] (stop events count 0)."""
-    total = 0.0
-    for i, ev in enumerate(events):
-        t1 = events[i + 1].t_s if i + 1 < len(events) else t_end
-        lo, hi = max(ev.t_s, t_start), min(t1, t_end)
-        if hi > lo and not ev.stop:
-            total += getattr(ev, field) * (hi - lo)
-    return float(total)
-
-
-def _commanded_yaw_deg(events: list[CommandEvent], t_end: float) -> float:
-    return float(np.degrees(_commanded_integral(events, 0.0, t_end, "yaw_rate")))
+def resolve_actuator_config(controller, actuator_config: ActuatorConfig | None = None,
+                            overrides: dict | None = None) -> ActuatorConfig:
+    """The actuator a run uses: ``actuator_config`` if given, else the controller's own
+    (``controller.actuator_config()``, else the default), with the named ``overrides`` replaced."""
+    if actuator_config is None:
+        own = getattr(controller, "actuator_config", None)
+        actuator_config = own() if callable(own) else ActuatorConfig()
+    if overrides:
+        unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(ActuatorConfig)})
+        if unknown:
+            raise ValueError(f"actuator: unknown field(s) {unknown}")
+        actuator_config = replace(actuator_config, **overrides)
+    return actuator_config
 
 
 class _Recorder:
@@ -225,7 +176,7 @@ class _Recorder:
             "contact_force": np.zeros((n, 4, 3)), "push_force": np.zeros((n, 3)),
         }
 
-    def add(self, s: RobotState, push_force: np.ndarray) -> None:
+    def add(self, s: GroundTruth, push_force: np.ndarray) -> None:
         i, b = self.n, self.buf
         b["t"][i] = s.t
         b["base_pos"][i] = s.base_pos

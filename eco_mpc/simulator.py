@@ -1,5 +1,7 @@
-"""MuJoCo plant at 1 kHz: reset to a named pose with a seed, step on an actuator command, read out the
-state, and apply pushes (force pulses on the pelvis through xfrc_applied) and base velocity kicks."""
+"""MuJoCo plant at 1 kHz: reset to a named pose with a seed, step on an actuator command, and give out
+two read-outs: the exact :class:`GroundTruth` (for the bench) and the :class:`SensorReadout` of
+BRUCE's encoders and IMU (for the controller, through :mod:`eco_mpc.sensors`). Pushes are force
+pulses on the pelvis (xfrc_applied); kicks add to the base twist."""
 
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ import mujoco
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
-from eco_mpc.state import RobotState
+from eco_mpc.sensors import SensorConfig, SensorModel
+from eco_mpc.state import GroundTruth, SensorReadout
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
 from models.loaders import ground_base_height, load_mujoco
@@ -17,28 +20,25 @@ from models.loaders import ground_base_height, load_mujoco
 
 @dataclass
 class SimConfig:
-    """Plant settings. Noise figures are 1-sigma Gaussian; the seed of reset() draws them.
+    """Plant settings. The seed of reset() draws every random quantity of a run.
 
     init_joint_noise: std of the initial leg joint perturbation (rad).
-    gyro_noise / joint_pos_noise / joint_vel_noise / euler_noise: sensor noise on the read-out.
+    sensors: the sensor model (:class:`eco_mpc.sensors.SensorConfig`: datasheet noise, bias and latency
+        by default, plus optional extra noise at the ECO training levels).
+    floor_friction: sliding friction of every geom (None keeps the model's).
     """
 
     model_path: str | None = None
     dt: float = 0.001
     init_joint_noise: float = 0.005
-    gyro_noise: float = 0.0
-    joint_pos_noise: float = 0.0
-    joint_vel_noise: float = 0.0
-    euler_noise: float = 0.0
+    sensors: SensorConfig = field(default_factory=SensorConfig)
     floor_friction: float | None = None
 
     def __post_init__(self):
         if abs(self.dt - 0.001) > 1e-12:
             raise ValueError(f"SimConfig.dt={self.dt}: the bench runs MuJoCo at 1 kHz (dt = 0.001)")
-        for name in ("init_joint_noise", "gyro_noise", "joint_pos_noise", "joint_vel_noise", "euler_noise"):
-            v = getattr(self, name)
-            if not (0.0 <= v <= 1.0):
-                raise ValueError(f"SimConfig.{name}={v} is outside [0, 1]")
+        if not (0.0 <= self.init_joint_noise <= 1.0):
+            raise ValueError(f"SimConfig.init_joint_noise={self.init_joint_noise} is outside [0, 1]")
         if self.floor_friction is not None and not (0.01 <= self.floor_friction <= 5.0):
             raise ValueError(f"SimConfig.floor_friction={self.floor_friction} is outside [0.01, 5]")
 
@@ -93,6 +93,7 @@ class Simulator:
         self._rng = np.random.default_rng(0)
         self._force6 = np.zeros(6)
         self._contact_f6 = np.zeros(6)
+        self.sensors = SensorModel(self.config.sensors, self.config.dt, bd.N_JOINTS)
         self.nominal_base_height = 0.0
         self.reset()
 
@@ -108,7 +109,7 @@ class Simulator:
     def total_mass(self) -> float:
         return float(np.sum(self.model.body_mass))
 
-    def reset(self, pose: str | np.ndarray = "vendor_stance", seed: int = 0) -> RobotState:
+    def reset(self, pose: str | np.ndarray = "vendor_stance", seed: int = 0) -> GroundTruth:
         """Put the robot at a named pose (models.POSES) or a 16-vector, feet on the floor, at rest.
 
         The seed draws the initial leg joint perturbation and every noise of this run.
@@ -123,6 +124,7 @@ class Simulator:
                 raise ValueError(f"pose must have {bd.N_JOINTS} joint values, got shape {q_joints.shape}")
         self._rng = np.random.default_rng(seed)
         self.actuators.reset(np.random.default_rng(self._rng.integers(2**63)))
+        self.sensors.reset(np.random.default_rng(self._rng.integers(2**63)))
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
         self.data.qpos[self._qadr] = q_joints
@@ -134,7 +136,8 @@ class Simulator:
         self.data.qpos[2] = ground_base_height(self.model, self.data, self._foot_geoms)
         self.pushes = []
         mujoco.mj_forward(self.model, self.data)
-        return self.read_state()
+        self.truth = self.ground_truth()
+        return self.truth
 
     def add_push(self, push: Push) -> None:
         self.pushes.append(push)
@@ -149,8 +152,8 @@ class Simulator:
         """Total push force (N, world) acting at time t."""
         return total_push_force(self.pushes, t)
 
-    def step(self, command: ActuatorCommand) -> RobotState:
-        """Advance one 1 kHz physics step under ``command`` and return the new read-out."""
+    def step(self, command: ActuatorCommand) -> GroundTruth:
+        """Advance one 1 kHz physics step under ``command``; returns (and keeps) the new ground truth."""
         d = self.data
         self.actuators.submit(command)
         q = d.qpos[self._qadr]
@@ -163,9 +166,18 @@ class Simulator:
             self._force6[:3] = 0.0
         d.xfrc_applied[self._base_body] = self._force6
         mujoco.mj_step(self.model, d)
-        return self.read_state()
+        self.truth = self.ground_truth()
+        return self.truth
 
-    def read_state(self) -> RobotState:
+    def sense(self) -> SensorReadout:
+        """What BRUCE's sensors read now (noise, bias and latency of :mod:`eco_mpc.sensors`); call once
+        per physics step, after :meth:`step` (the sensor model keeps its own latency and
+        differentiation state)."""
+        sd = self.data.sensordata
+        return self.sensors.read(self.truth, sd[self._gyro:self._gyro + 3], sd[self._acc:self._acc + 3],
+                                 sd[self._quat:self._quat + 4])
+
+    def ground_truth(self) -> GroundTruth:
         d, m = self.data, self.model
         contact = np.zeros(4, dtype=bool)
         forces = np.zeros((4, 3))
@@ -187,40 +199,12 @@ class Simulator:
                 f_world = frames[i].reshape(3, 3).T @ f6[:3]
                 forces[slot] += f_world if on_geom2 else -f_world
                 contact[slot] = True
-        sensors = d.sensordata
-        gyro = sensors[self._gyro:self._gyro + 3].copy()
-        quat = sensors[self._quat:self._quat + 4].copy()
         # fancy indexing already copies
-        q = d.qpos[self._qadr]
-        qdot = d.qvel[self._vadr]
-        cfg = self.config
-        if cfg.gyro_noise:
-            gyro += self._rng.normal(0.0, cfg.gyro_noise, 3)
-        if cfg.joint_pos_noise:
-            q += self._rng.normal(0.0, cfg.joint_pos_noise, q.shape)
-        if cfg.joint_vel_noise:
-            qdot += self._rng.normal(0.0, cfg.joint_vel_noise, qdot.shape)
-        if cfg.euler_noise:
-            quat = _perturb_quat(quat, self._rng.normal(0.0, cfg.euler_noise, 3))
         base_q = d.qpos[0:7].copy()
         base_v = d.qvel[0:6].copy()
-        return RobotState(
-            t=float(d.time), q=q, qdot=qdot,
-            base_pos=base_q[0:3], base_quat=base_q[3:7],
-            base_lin_vel=base_v[0:3], base_ang_vel=base_v[3:6],
-            imu_gyro=gyro, imu_acc=sensors[self._acc:self._acc + 3].copy(), imu_quat=quat,
+        return GroundTruth(
+            t=float(d.time), q=d.qpos[self._qadr], qdot=d.qvel[self._vadr],
+            base_pos=base_q[0:3], base_quat=base_q[3:7], base_lin_vel=base_v[0:3], base_ang_vel=base_v[3:6],
             contact=contact, contact_force=forces, tau=self.actuators.last_tau.copy(),
             non_foot_contact=non_foot,
         )
-
-
-def _perturb_quat(quat_wxyz: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
-    """Rotate an orientation by a small body-frame rotation vector (rad)."""
-    angle = np.linalg.norm(rotvec)
-    if angle < 1e-12:
-        return quat_wxyz
-    axis = rotvec / angle
-    dq = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
-    out = np.zeros(4)
-    mujoco.mju_mulQuat(out, quat_wxyz, dq)
-    return out

@@ -59,7 +59,7 @@ class PinocchioRobot:
         return q, v
 
     def from_state(self, state) -> tuple[np.ndarray, np.ndarray]:
-        """(q, v) from an eco_mpc RobotState."""
+        """(q, v) from an eco_mpc GroundTruth (bench side: the controllers estimate theirs from the sensors)."""
         return self.configuration(state.base_pos, state.base_quat, state.q, state.base_lin_vel,
                                   state.base_ang_vel, state.qdot)
 

@@ -5,8 +5,10 @@ A single observation (one *frame*) is the concatenation of its terms in order,
     frame = clip(concat_k(scale_k * extract_k(state, context)), -clip, +clip),
 
 and the policy input is the last ``history`` frames, OLDEST first, the history starting filled with
-zeros. Every extractor reads only :class:`eco_mpc.state.RobotState` and the controller's
-:class:`ObsContext` (velocity command, previous action, time since reset, default pose).
+zeros. Every extractor reads only :class:`eco_mpc.state.SensorReadout` and the controller's
+:class:`ObsContext` (velocity command, previous action, time since reset, default pose). A term that
+needs what the robot does not sense (the base's linear velocity, its true orientation) is marked
+``privileged``; a policy with such a term runs on the bench only as a labelled privileged ablation.
 
 Two layouts ship as configurations of the same builder:
 
@@ -34,7 +36,7 @@ from math import pi
 
 import numpy as np
 
-from eco_mpc.state import RobotState
+from eco_mpc.state import SensorReadout
 from models import bruce_data as bd
 from models.frames import quat_wxyz_to_matrix
 
@@ -57,14 +59,15 @@ class ObsContext:
     default_q: np.ndarray = field(default_factory=lambda: bd.POSES["eco_default"].copy())
 
 
-Extractor = Callable[[RobotState, ObsContext], np.ndarray]
+Extractor = Callable[[SensorReadout, ObsContext], np.ndarray]
 
 
 @dataclass(frozen=True)
 class ObsTerm:
     """One block of a frame: ``size`` values from ``extract``, times ``scale`` (scalar or per value).
 
-    ``mirror`` names the rule :mod:`rl_bridge.mirror` applies to this block.
+    ``mirror`` names the rule :mod:`rl_bridge.mirror` applies to this block. ``privileged`` marks a
+    term read from the ground truth (``SensorReadout.truth``), which the robot does not sense.
     """
 
     name: str
@@ -72,6 +75,7 @@ class ObsTerm:
     extract: Extractor
     scale: float | tuple[float, ...] = 1.0
     mirror: str = "keep"
+    privileged: bool = False
 
     def __post_init__(self):
         if self.size < 1:
@@ -111,6 +115,11 @@ class ObservationSpec:
         return sum(t.size for t in self.terms)
 
     @property
+    def privileged(self) -> bool:
+        """True when a term reads the ground truth (the layout is then a privileged ablation)."""
+        return any(t.privileged for t in self.terms)
+
+    @property
     def obs_dim(self) -> int:
         return self.frame_size * self.history
 
@@ -144,7 +153,7 @@ class ObservationBuilder:
     def reset(self) -> None:
         self._history[:] = 0.0
 
-    def frame(self, state: RobotState, context: ObsContext) -> np.ndarray:
+    def frame(self, state: SensorReadout, context: ObsContext) -> np.ndarray:
         """One scaled, clipped frame (frame_size,) from the state and context; history untouched."""
         parts = []
         for term in self.spec.terms:
@@ -156,7 +165,7 @@ class ObservationBuilder:
         raw = np.concatenate(parts) * self._scale
         return np.clip(raw, -self.spec.clip, self.spec.clip)
 
-    def push(self, state: RobotState, context: ObsContext) -> np.ndarray:
+    def push(self, state: SensorReadout, context: ObsContext) -> np.ndarray:
         """Append the newest frame and return the policy input (obs_dim,), oldest frame first."""
         f = self.frame(state, context)
         self._history[:-1] = self._history[1:]
@@ -199,48 +208,50 @@ def gait_clock(period: float) -> Extractor:
     if not (period > 0):
         raise ValueError(f"gait_clock: period must be > 0 s, got {period}")
 
-    def extract(state: RobotState, ctx: ObsContext) -> np.ndarray:
+    def extract(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
         phase = 2.0 * pi * ctx.t / period
         return np.array([np.sin(phase), np.cos(phase)])
     return extract
 
 
-def command(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def command(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return np.asarray(ctx.command, dtype=float)
 
 
-def leg_q_offset(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def leg_q_offset(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return np.asarray(state.q[:N_LEG], dtype=float) - np.asarray(ctx.default_q, dtype=float)[:N_LEG]
 
 
-def leg_qdot(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def leg_qdot(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return np.asarray(state.qdot[:N_LEG], dtype=float)
 
 
-def last_action(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def last_action(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return np.asarray(ctx.last_action, dtype=float)
 
 
-def imu_gyro(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def imu_gyro(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return np.asarray(state.imu_gyro, dtype=float)
 
 
-def imu_roll_pitch(state: RobotState, ctx: ObsContext) -> np.ndarray:
+def imu_roll_pitch(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
     return quat_to_rpy(state.imu_quat)[:2]
 
 
-def base_lin_vel_body(state: RobotState, ctx: ObsContext) -> np.ndarray:
-    """Base linear velocity in the body frame: R^T v_world (base_quat, the true orientation)."""
-    return quat_to_matrix(state.base_quat).T @ np.asarray(state.base_lin_vel, dtype=float)
+def base_lin_vel_body(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
+    """Base linear velocity in the body frame: R^T v_world (true orientation and velocity: privileged)."""
+    truth = state.require_truth("the base linear velocity observation")
+    return quat_to_matrix(truth.base_quat).T @ np.asarray(truth.base_lin_vel, dtype=float)
 
 
-def base_ang_vel_body(state: RobotState, ctx: ObsContext) -> np.ndarray:
-    return np.asarray(state.base_ang_vel, dtype=float)
+def base_ang_vel_body(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
+    """Base angular velocity in the body frame: the gyro."""
+    return np.asarray(state.imu_gyro, dtype=float)
 
 
-def projected_gravity(state: RobotState, ctx: ObsContext) -> np.ndarray:
-    """Unit gravity direction in the body frame, R^T (0, 0, -1)."""
-    return -quat_to_matrix(state.base_quat)[2, :]
+def projected_gravity(state: SensorReadout, ctx: ObsContext) -> np.ndarray:
+    """Unit gravity direction in the body frame, R^T (0, 0, -1), from the IMU's orientation."""
+    return -quat_to_matrix(state.imu_quat)[2, :]
 
 
 # --- the shipped layouts ---------------------------------------------------------------------------
@@ -263,7 +274,7 @@ ECO_SPEC = ObservationSpec(
 LEGGED_GYM_SPEC = ObservationSpec(
     name="legged_gym",
     terms=(
-        ObsTerm("lin_vel", 3, base_lin_vel_body, 2.0, mirror="polar"),
+        ObsTerm("lin_vel", 3, base_lin_vel_body, 2.0, mirror="polar", privileged=True),
         ObsTerm("ang_vel", 3, base_ang_vel_body, 0.25, mirror="axial"),
         ObsTerm("gravity", 3, projected_gravity, 1.0, mirror="polar"),
         ObsTerm("command", 3, command, (2.0, 2.0, 0.25), mirror="command"),

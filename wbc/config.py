@@ -82,8 +82,10 @@ class WBCConfig:
     fz_max: float = 100.0
     # torque envelope: motor peak (N m); None keeps models.actuation's figure
     motor_peak: float | None = None
-    # solver
-    solver: str = "proxqp"
+    # solver: DAQP (exact active set, plain C) is the default because it is bit-for-bit reproducible;
+    # dense ProxQP's results move at 1e-14 from one run to the next in the same process (Eigen's
+    # alignment-dependent vector paths), which a walking loop amplifies into different footsteps
+    solver: str = "daqp"
     solver_eps: float = 1e-6
     solver_max_iter: int = 1000
     timing_window: int = 200_000

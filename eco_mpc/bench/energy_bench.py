@@ -62,7 +62,7 @@ def run_energy_case(case: EnergyCase) -> dict:
     name, config = controller_identity(controller)
     total = case.settle_s + case.duration_s
     result = run_controller(controller, total, seed=case.seed, pose=start_pose(controller), sim_config=sim,
-                            actuator_config=actuator, commands=[CommandEvent(0.0, case.speed)],
+                            actuator_overrides=actuator, commands=[CommandEvent(0.0, case.speed)],
                             window_start_s=case.settle_s)
     s, traj = result.summary, result.trajectory
     result.summary["command"] = {"vx": case.speed, "vy": 0.0, "yaw_rate": 0.0}

@@ -8,14 +8,17 @@ from eco_mpc.bench.cases import BenchSetup
 
 
 def configs(setup: BenchSetup):
-    """(SimConfig, ActuatorConfig or None) from the setup's 'sim' and 'actuator' sections."""
+    """(SimConfig, actuator overrides) from the setup's 'sim' and 'actuator' sections. The actuator
+    section overrides only the fields it names of the controller's own actuator settings (see
+    ``eco_mpc.runner.resolve_actuator_config``); its values are checked here."""
     from eco_mpc.actuator import ActuatorConfig
     from eco_mpc.config import build
     from eco_mpc.simulator import SimConfig
 
     sim = build(SimConfig, setup.sim, "sim")
-    actuator = build(ActuatorConfig, setup.actuator, "actuator") if setup.actuator is not None else None
-    return sim, actuator
+    overrides = dict(setup.actuator or {})
+    checked = build(ActuatorConfig, overrides, "actuator")
+    return sim, {k: getattr(checked, k) for k in overrides}
 
 
 @lru_cache(maxsize=8)

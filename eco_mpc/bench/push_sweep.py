@@ -78,7 +78,7 @@ def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeO
     horizon = wait_end + _MAX_SINGLE_SUPPORT_S + case.duration_s + case.survive_s + 0.01
     try:
         result = run_controller(controller, horizon, seed=case.seed, pose=start_pose(controller),
-                                sim_config=sim, actuator_config=actuator,
+                                sim_config=sim, actuator_overrides=actuator,
                                 commands=[CommandEvent(0.0, case.speed)], push_triggers=[trigger],
                                 on_step=on_step, stop_on_fall=True)
     except _WindowOver:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from eco_mpc.bench.gait import GaitTracker
-from eco_mpc.runner import yaw_of
+from eco_mpc.verdict import yaw_of
 from eco_mpc.simulator import Push
 
 

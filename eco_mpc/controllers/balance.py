@@ -1,6 +1,7 @@
 """Standing balance on the whole-body QP: both feet in stance, CoM xy over the support centre, CoM
 height held, base level with the yaw it had on reset. Implements the eco_mpc Controller protocol
-and sees only RobotState."""
+and sees only the robot's sensors (its base state comes from the leg-kinematics Kalman filter of
+:mod:`eco_mpc.controllers.estimation`, both feet in stance)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
-from eco_mpc.state import RobotState
+from eco_mpc.controllers.estimation import BaseStateEstimator, EstimatorConfig
+from eco_mpc.state import SensorReadout
 from models import bruce_data as bd
 from wbc.config import JointFeedbackConfig, WBCConfig, _check_len, _check_range, standing_wbc_config
 from wbc.controller import WholeBodyController
@@ -27,6 +29,7 @@ class BalanceConfig:
     feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
     com_offset_xy: tuple = (0.0, 0.0)
     com_height: float | None = None
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
 
     def __post_init__(self):
         _check_len("BalanceConfig", "com_offset_xy", self.com_offset_xy, 2)
@@ -48,10 +51,12 @@ class BalanceController:
         if self.posture.shape != (bd.N_JOINTS,):
             raise ValueError(f"BalanceController: posture must have {bd.N_JOINTS} values, got {self.posture.shape}")
         self.targets = None
+        self.estimator = BaseStateEstimator(robot, self.cfg.estimator)
+        self.privileged = self.estimator.oracle
 
-    def reset(self, state: RobotState) -> None:
+    def reset(self, state: SensorReadout) -> None:
         """Fix the targets from the state: support centre, CoM height, heading."""
-        q, v = self.robot.from_state(state)
+        q, v = self.estimator.reset(state)
         kin = self.wbc.kin
         kin.update(q, v)
         centre = kin.contact_pos.mean(axis=0)
@@ -59,17 +64,17 @@ class BalanceController:
         com[:2] = centre[:2] + np.asarray(self.cfg.com_offset_xy)
         if self.cfg.com_height is not None:
             com[2] = centre[2] + self.cfg.com_height
-        rot = quat_wxyz_to_matrix(state.base_quat)
+        rot = quat_wxyz_to_matrix(self.estimator.quat)
         yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
         self.targets = WBCTargets(contact=np.ones(4, dtype=bool), com=com, posture=self.posture,
                                   base_rot=rot_z(yaw))
         self.wbc.reset_stats()
         self.wbc.feedback.reset(state.q, state.qdot)
 
-    def step(self, state: RobotState, t: float) -> ActuatorCommand:
+    def step(self, state: SensorReadout, t: float) -> ActuatorCommand:
         if self.targets is None:
             self.reset(state)
-        q, v = self.robot.from_state(state)
+        q, v = self.estimator.update(state, {"l": True, "r": True})
         sol = self.wbc.solve(q, v, self.targets)
         return self.wbc.command(sol, state)
 
@@ -82,3 +87,6 @@ class BalanceController:
 
     def stats(self) -> dict:
         return self.wbc.stats()
+
+    def estimated_state(self) -> dict:
+        return self.estimator.estimate()

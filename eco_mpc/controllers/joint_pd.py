@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
-from eco_mpc.state import RobotState
+from eco_mpc.state import SensorReadout
 
 
 class JointPDController:
@@ -23,10 +23,10 @@ class JointPDController:
         if self.pose.shape != (16,):
             raise ValueError(f"JointPDController: pose must have 16 joint values, got {self.pose.shape}")
 
-    def reset(self, state: RobotState) -> None:
+    def reset(self, state: SensorReadout) -> None:
         pass
 
-    def step(self, state: RobotState, t: float) -> ActuatorCommand:
+    def step(self, state: SensorReadout, t: float) -> ActuatorCommand:
         return ActuatorCommand(q_des=self.pose, kp=self.kp, kd=self.kd)
 
     def config(self) -> dict:

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig
-from eco_mpc.state import RobotState
+from eco_mpc.state import SensorReadout
 from models import bruce_data as bd
 from rl_bridge.observations import ECO_SPEC, ObsContext, ObservationBuilder, ObservationSpec, get_spec
 from rl_bridge.policies import Policy, check_obs_size, load_policy
@@ -130,6 +130,8 @@ class PolicyController:
             raise ValueError(f"policy outputs {policy.action_dim} actions, expected {N_LEG} (one per leg joint)")
         self.policy = policy
         self.builder = ObservationBuilder(spec)
+        # a layout that reads the ground truth runs only as a labelled ablation
+        self.privileged = spec.privileged
         self._q0 = np.asarray(self.cfg.default_pose, dtype=float)
         self._kp, self._kd = self.cfg.leg_gains()
         self._command = _check_command(self.cfg.command)
@@ -137,10 +139,10 @@ class PolicyController:
 
     # --- protocol ---------------------------------------------------------------------------------
 
-    def reset(self, state: RobotState) -> None:
+    def reset(self, state: SensorReadout) -> None:
         self._reset_run_state(float(state.t))
 
-    def step(self, state: RobotState, t: float) -> ActuatorCommand:
+    def step(self, state: SensorReadout, t: float) -> ActuatorCommand:
         if self._tick % self.cfg.decimation == 0:
             self._policy_step(state, float(t))
         self._tick += 1
@@ -212,7 +214,7 @@ class PolicyController:
         self._infer_sum = 0.0
         self._infer_max = 0.0
 
-    def _policy_step(self, state: RobotState, t: float) -> None:
+    def _policy_step(self, state: SensorReadout, t: float) -> None:
         ctx = ObsContext(command=self._command, last_action=self._last_action, t=t - self._t0, default_q=self._q0)
         obs = self.builder.push(state, ctx)
         self._last_obs = obs

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from eco_mpc.simulator import total_push_force
-from eco_mpc.state import RobotState
+from eco_mpc.state import GroundTruth
 from eco_mpc.viz import overlays as ov
 from eco_mpc.viz.scene import RobotScene
 from eco_mpc.viz.server import MeshcatServer
@@ -24,7 +24,7 @@ from eco_mpc.viz.track import ViewConfig
 
 
 class LiveViewer:
-    """Streams RobotStates to a loopback meshcat server it owns.
+    """Streams GroundTruths to a loopback meshcat server it owns.
 
     port: web port (None: first free from 7000). fps: redraw rate cap (Hz, in [1, 120]). pushes: the
     run's simulator.Push list, drawn as an arrow while each acts (``on_step`` may also be given the push
@@ -68,7 +68,7 @@ class LiveViewer:
     def push_force(self, t: float) -> np.ndarray:
         return total_push_force(self.pushes, t)
 
-    def on_step(self, state: RobotState, push_force=None) -> bool:
+    def on_step(self, state: GroundTruth, push_force=None) -> bool:
         """Queue ``state`` for drawing if 1/fps wall seconds have passed since the last; True if queued."""
         if self._closed:
             return False
@@ -110,7 +110,7 @@ class LiveViewer:
                     self._closed = True
                 return
 
-    def draw(self, state: RobotState, push_force: np.ndarray) -> None:
+    def draw(self, state: GroundTruth, push_force: np.ndarray) -> None:
         """Draw one state now (no throttling)."""
         kin, vis, cfg = self.scene.kin, self.vis, self.config
         kin.set_frame(state.base_pos, state.base_quat, state.q)

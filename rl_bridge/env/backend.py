@@ -24,7 +24,7 @@ import numpy as np
 class BatchState:
     """The plant of N environments after a policy step (arrays with a leading N axis).
 
-    Conventions follow :class:`eco_mpc.state.RobotState`: joints in model order (16), base linear
+    Conventions follow :class:`eco_mpc.state.GroundTruth`: joints in model order (16), base linear
     velocity in the WORLD frame, base angular velocity and gyro in the BODY frame, quaternions
     (w, x, y, z), contact arrays in ``models.CONTACT_POINTS`` order (toe_l, heel_l, toe_r, heel_r).
     Contacts, sensors and geom positions are those MuJoCo computed at the start of the last physics

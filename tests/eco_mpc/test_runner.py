@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from eco_mpc.runner import CommandEvent, _commanded_integral, _commanded_yaw_deg, yaw_of
+from eco_mpc.runner import CommandEvent
+from eco_mpc.verdict import _commanded_integral, _commanded_yaw_deg, yaw_of
 
 
 def test_commanded_integrals_with_a_stop_in_between():

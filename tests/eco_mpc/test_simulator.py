@@ -47,7 +47,7 @@ def test_push_moves_the_pelvis_the_right_way():
     ctrl = stand()
     sim.add_push(Push.from_direction(0.1, 0.05, 20.0, 90.0))  # leftward
     for _ in range(150):
-        s = sim.step(ctrl.step(s, s.t))
+        s = sim.step(ctrl.step(sim.sense(), s.t))
     assert s.base_lin_vel[1] > 0.05
     np.testing.assert_allclose(sim.push_force(0.12), [0.0, 20.0, 0.0], atol=1e-9)
     assert not sim.push_force(0.2).any()

@@ -190,7 +190,7 @@ def test_view_bad_speed_and_start_beyond_record(run_dir, capsys):
 
 
 def test_live_viewer_throttles_and_closes(run_dir):
-    from eco_mpc.state import RobotState
+    from eco_mpc.state import GroundTruth
     from eco_mpc.viz import LiveViewer
     from eco_mpc.simulator import Push
 
@@ -199,10 +199,9 @@ def test_live_viewer_throttles_and_closes(run_dir):
     proc = viewer.server.proc
 
     def state(i):
-        return RobotState(t=float(traj["t"][i]), q=traj["q"][i], qdot=traj["qdot"][i],
+        return GroundTruth(t=float(traj["t"][i]), q=traj["q"][i], qdot=traj["qdot"][i],
                           base_pos=traj["base_pos"][i], base_quat=traj["base_quat"][i],
                           base_lin_vel=traj["base_lin_vel"][i], base_ang_vel=traj["base_ang_vel"][i],
-                          imu_gyro=np.zeros(3), imu_acc=np.zeros(3), imu_quat=traj["base_quat"][i],
                           contact=traj["contact"][i], contact_force=traj["contact_force"][i], tau=traj["tau"][i])
 
     states = [state(i) for i in range(len(traj["t"]))]

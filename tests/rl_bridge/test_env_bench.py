@@ -4,6 +4,7 @@ BruceEnv (1 env, no randomization) and through eco_mpc's Simulator driven the Po
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig
+from eco_mpc.sensors import SensorConfig
 from eco_mpc.simulator import SimConfig, Simulator
 from models import bruce_data as bd
 from rl_bridge.env import BruceEnv, EnvConfig, fixed_randomization, no_disturbances
@@ -20,8 +21,11 @@ def _actions():
 
 
 def _bench_run(actions, command):
-    sim = Simulator(SimConfig(init_joint_noise=0.0), ActuatorConfig(limit="clamp", clamp_nm=bd.ECO_TORQUE_CLAMP))
+    # ideal sensors: the training env adds its own (Table II) observation noise, off here
+    sim = Simulator(SimConfig(init_joint_noise=0.0, sensors=SensorConfig(model="ideal")),
+                    ActuatorConfig(limit="clamp", clamp_nm=bd.ECO_TORQUE_CLAMP))
     state = sim.reset("eco_default")
+    sensors = sim.sense()
     q0 = bd.POSES["eco_default"].copy()
     kp = np.concatenate([np.tile(bd.ECO_KP_LEG, 2), np.zeros(6)])
     kd = np.concatenate([np.tile(bd.ECO_KD_LEG, 2), np.zeros(6)])
@@ -29,7 +33,7 @@ def _bench_run(actions, command):
     last = np.zeros(bd.N_LEG)
     obs, qpos, qvel, clamped, energy = [], [], [], [], []
     for k, a in enumerate(actions):
-        obs.append(builder.push(state, ObsContext(command=command, last_action=last, t=state.t, default_q=q0)))
+        obs.append(builder.push(sensors, ObsContext(command=command, last_action=last, t=state.t, default_q=q0)))
         a = np.clip(a, -18.0, 18.0)
         q_des = q0.copy()
         q_des[:bd.N_LEG] += 0.25 * a
@@ -37,6 +41,7 @@ def _bench_run(actions, command):
         for _ in range(10):
             qdot_before = state.qdot[:bd.N_LEG].copy()
             state = sim.step(ActuatorCommand(q_des=q_des, kp=kp, kd=kd))
+            sensors = sim.sense()
             hits += int(np.any(np.abs(state.tau[:bd.N_LEG]) >= bd.ECO_TORQUE_CLAMP - 1e-12))
             # energy by hand: |applied torque x the velocity it was computed from| x 1 ms, summed
             work += sum(abs(state.tau[j] * qdot_before[j]) for j in range(bd.N_LEG)) * 0.001

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from eco_mpc.state import RobotState
+from eco_mpc.state import readout_with_truth
 from models import bruce_data as bd
 from rl_bridge.env.observations_batched import (FrameHistory, eco_frames, quat_to_matrix_batch,
                                                 quat_to_rpy_batch)
@@ -17,7 +17,7 @@ def _states(rng, n):
     for _ in range(n):
         quat = rpy_to_quat(*rng.uniform([-0.6, -0.6, -3.0], [0.6, 0.6, 3.0]))
         quat = quat * rng.uniform(0.9, 1.1)  # not normalized, as a noisy estimate might be
-        states.append(RobotState(
+        states.append(readout_with_truth(
             t=0.0, q=rng.normal(0, 0.5, 16), qdot=rng.normal(0, 20.0, 16), base_pos=rng.normal(0, 1, 3),
             base_quat=quat, base_lin_vel=rng.normal(0, 1, 3), base_ang_vel=rng.normal(0, 1, 3),
             imu_gyro=rng.normal(0, 25.0, 3), imu_acc=np.zeros(3), imu_quat=quat, contact=np.zeros(4, bool),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from eco_mpc.state import RobotState
+from eco_mpc.state import SensorReadout, readout_with_truth
 from models import bruce_data as bd
 from rl_bridge.mirror import (ACTION_MIRROR, ECO_OBS_MIRROR, MirrorMap, action_mirror, frame_mirror,
                               mirror_action, mirror_observation, observation_mirror)
@@ -25,7 +25,7 @@ def mirror_legs_by_hand(v):
 
 def make_state(q_legs, qdot_legs, gyro, rpy, lin_vel, ang_vel, t=0.0):
     quat = rpy_to_quat(*rpy)
-    return RobotState(
+    return readout_with_truth(
         t=t, q=np.r_[q_legs, Q0[10:]], qdot=np.r_[qdot_legs, np.zeros(6)],
         base_pos=np.array([0.0, 0.0, 0.45]), base_quat=quat,
         base_lin_vel=np.asarray(lin_vel, float), base_ang_vel=np.asarray(ang_vel, float),
@@ -33,14 +33,14 @@ def make_state(q_legs, qdot_legs, gyro, rpy, lin_vel, ang_vel, t=0.0):
         contact=np.ones(4, bool), contact_force=np.zeros((4, 3)), tau=np.zeros(16))
 
 
-def mirrored_state(s: RobotState) -> RobotState:
+def mirrored_state(s: SensorReadout) -> SensorReadout:
     """The robot reflected through its sagittal plane, written out term by term."""
     roll, pitch, yaw = quat_to_rpy(s.imu_quat)
     q = s.q.copy()
     q[:10] = mirror_legs_by_hand(s.q[:10] - Q0[:10]) + Q0[:10]  # q0 is itself symmetric
     wx, wy, wz = s.imu_gyro
-    vx, vy, vz = s.base_lin_vel
-    bx, by, bz = s.base_ang_vel
+    vx, vy, vz = s.truth.base_lin_vel
+    bx, by, bz = s.truth.base_ang_vel
     return make_state(q[:10], mirror_legs_by_hand(s.qdot[:10]), (-wx, wy, -wz), (-roll, pitch, -yaw),
                       (vx, -vy, vz), (-bx, by, -bz), s.t)
 

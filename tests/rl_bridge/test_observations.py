@@ -5,7 +5,7 @@ from math import cos, pi, sin
 import numpy as np
 import pytest
 
-from eco_mpc.state import RobotState
+from eco_mpc.state import readout_with_truth
 from models import bruce_data as bd
 from rl_bridge.observations import (ECO_SPEC, LEGGED_GYM_SPEC, ObservationBuilder, ObservationSpec, ObsContext,
                                     ObsTerm, get_spec, quat_to_matrix, quat_to_rpy, rpy_to_quat, specs_matching)
@@ -31,7 +31,7 @@ def make_state(t=0.0, dq=None, qdot=None, gyro=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0
     if dq is not None:
         q[:10] += dq
     quat = rpy_to_quat(*rpy)
-    return RobotState(
+    return readout_with_truth(
         t=t, q=q, qdot=np.zeros(16) if qdot is None else np.r_[qdot, np.zeros(6)],
         base_pos=np.array([0.0, 0.0, 0.45]),
         base_quat=quat if base_rpy is None else rpy_to_quat(*base_rpy),
@@ -120,8 +120,11 @@ def test_legged_gym_layout_hand_computed():
     assert LEGGED_GYM_SPEC.obs_dim == 12 + 3 * 10 and LEGGED_GYM_SPEC.history == 1
     roll, yaw = 0.2, pi / 2
     # base turned 90 deg left then rolled: world +y velocity is body +x before the roll
-    state = make_state(dq=DQ, qdot=QDOT, base_rpy=(roll, 0.0, yaw), lin_vel=(0.0, 0.3, 0.0),
-                       ang_vel=(0.4, -0.8, 1.2))
+    # angular velocity and gravity come from the IMU (gyro, orientation estimate); the linear
+    # velocity only the ground truth has, so the layout is a privileged one
+    state = make_state(dq=DQ, qdot=QDOT, rpy=(roll, 0.0, yaw), base_rpy=(roll, 0.0, yaw), lin_vel=(0.0, 0.3, 0.0),
+                       gyro=(0.4, -0.8, 1.2), ang_vel=(9.0, 9.0, 9.0))
+    assert LEGGED_GYM_SPEC.privileged and not ECO_SPEC.privileged
     ctx = ObsContext(command=np.array([0.1, 0.2, 0.4]), last_action=ACT)
     frame = ObservationBuilder(LEGGED_GYM_SPEC).frame(state, ctx)
     # R = Rz(90 deg) Rx(roll): R^T (0, 0.3, 0) = Rx^T (0.3, 0, 0) = (0.3, 0, 0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from eco_mpc.controllers.estimation import EstimatorConfig
 from planners.config import StepPlannerConfig
 from planners.swing import SwingConfig
 from wbc.config import JointFeedbackConfig, WBCConfig
@@ -31,6 +32,8 @@ def _swing_defaults() -> SwingConfig:
 class WalkerConfig:
     """State machine BALANCE -> SHIFT -> WALK -> (STOPPING) -> BALANCE.
 
+    estimator: the floating-base state estimator (``estimator.kind='oracle'`` is the privileged
+        ablation that reads the simulator's ground truth).
     com_height: CoM height above the stance sole held while walking and standing (m); the planner's
         LIP uses the same height, so omega = sqrt(g / com_height).
     shift_time: double-support weight shift onto the first stance foot before the first step (s).
@@ -57,6 +60,7 @@ class WalkerConfig:
     swing: SwingConfig = field(default_factory=_swing_defaults)
     wbc: WBCConfig = field(default_factory=WBCConfig)
     feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
     com_height: float = 0.365
     shift_time: float = 0.5
     dcm_filter: float = 0.9

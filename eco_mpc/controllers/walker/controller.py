@@ -1,8 +1,10 @@
 """The MPC walker: a BALANCE -> SHIFT -> WALK -> STOPPING state machine over the DCM step-timing
 planner (planners.DCMStepPlanner), quintic swing curves and the whole-body QP (wbc).
 
-Each 1 kHz tick it reads only the RobotState, estimates the CoM and the DCM xi = c + cdot / omega on
-the Pinocchio model, re-plans the next footholds and the current step's duration every
+Each 1 kHz tick it reads only the robot's sensors (encoders, IMU, motor torques), estimates the
+floating base with :class:`eco_mpc.controllers.estimation.BaseStateEstimator` (IMU + stance-leg
+kinematics in a Kalman filter; stance from the gait phase, touchdown from the estimated foot force),
+then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans the next footholds and the current step's duration every
 ``replan_period`` ticks, re-solves the swing curve toward the moving foothold, and asks the QP for
 torques. While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
@@ -19,6 +21,7 @@ import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
+from eco_mpc.controllers.estimation import BaseStateEstimator, MomentumObserver, foot_force
 from eco_mpc.controllers.walker.config import WalkerConfig
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
@@ -58,6 +61,10 @@ class MPCWalker:
         self.cfg = cfg = config or WalkerConfig()
         self.robot = PinocchioRobot(urdf_path)
         self.wbc = WholeBodyController(self.robot, cfg.wbc, cfg.feedback)
+        self.estimator = BaseStateEstimator(self.robot, cfg.estimator)
+        self.observer = MomentumObserver(self.robot, cfg.estimator.observer_gain)
+        # the ablation that reads the simulator's state instead of the sensors says so
+        self.privileged = self.estimator.oracle
         self.planner = DCMStepPlanner(cfg.planner)
         self.swing_curve = (BezierSwing if cfg.swing_curve == "bezier" else QuinticSwing)(cfg.swing)
         self.omega = cfg.planner.omega
@@ -65,6 +72,9 @@ class MPCWalker:
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
+        self._leg_cols = {"l": kin.v_index[0:5], "r": kin.v_index[5:10]}
+        self._leg_joints = {"l": slice(0, 5), "r": slice(5, 10)}
+        self._point_rows = {"l": slice(0, 6), "r": slice(6, 12)}
         self.command = np.zeros(3)
         self.command_target = np.zeros(3)
         self.walk_requested = False
@@ -104,8 +114,9 @@ class MPCWalker:
         self.heading_ref = 0.0
         self._tick = 0
         self._t_last = state.t
-        q, v = self.robot.from_state(state)
-        self._estimate(q, v)
+        q, v = self.estimator.reset(state)
+        self.observer.reset()
+        self._estimate(q, v, state)
         self.xi = self.dcm_meas.copy()
         self.wbc.feedback.reset(state.q, state.qdot)
         self._yaw_ref = float(np.mean([self.foot_yaw["l"], self.foot_yaw["r"]]))
@@ -130,8 +141,8 @@ class MPCWalker:
                 "speed_bias_mps": self.speed_bias.tolist()}
 
     # ---- estimation -------------------------------------------------------------------------
-    def _estimate(self, q: np.ndarray, v: np.ndarray) -> None:
-        """CoM, CoM velocity, ankles, foot yaws and the measured DCM at (q, v).
+    def _estimate(self, q: np.ndarray, v: np.ndarray, sensors) -> None:
+        """CoM, CoM velocity, ankles, foot yaws, the measured DCM and the contact observer at (q, v).
 
         They come from the whole-body QP's kinematics, updated here once for the tick: the QP then
         finds it current at the same (q, v) and does not evaluate the model again.
@@ -147,12 +158,37 @@ class MPCWalker:
             r = oMf[self._sole[s]].rotation
             self.foot_yaw[s] = math.atan2(r[1, 0], r[0, 0])
         self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
+        if not self.privileged:
+            self.observer.update(q, v, kin.M, kin.h, sensors.tau)
 
     # ---- one tick ---------------------------------------------------------------------------
+    def estimated_state(self) -> dict:
+        """The base state the walker believes (world frame), for the bench's estimation-error meter."""
+        return self.estimator.estimate()
+
+    def _stance_feet(self) -> dict:
+        """Feet planted by the gait phase: both outside single support, the stance foot while walking."""
+        if self.mode == WALK:
+            return {"l": self.stance == "l", "r": self.stance == "r"}
+        return {"l": True, "r": True}
+
+    def _landed(self, state, side: str) -> bool:
+        """Has the swinging foot touched down? Its lowest point is within the estimator's touchdown
+        height of the stance foot's (encoder kinematics) and the estimated normal force under it (from
+        the leg's measured torques and the expected accelerations) exceeds the touchdown force. The
+        oracle ablation reads the simulator's contact flags instead."""
+        if self.privileged:
+            return bool(state.truth.contact[_POINTS[side]].any())
+        est, kin = self.cfg.estimator, self.wbc.kin
+        z = kin.contact_pos[:, 2]
+        self.swing_height = float(z[_POINTS[side]].min() - z[_POINTS[_other(side)]].min())
+        self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
+        return self.swing_height <= est.touchdown_height and self.swing_force_z > est.touchdown_force
+
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
-        q, v = self.robot.from_state(state)
-        self._estimate(q, v)
+        q, v = self.estimator.update(state, self._stance_feet())
+        self._estimate(q, v, state)
         a = self.cfg.dcm_filter
         if np.all(np.isfinite(self.dcm_meas)):
             self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
@@ -291,9 +327,8 @@ class MPCWalker:
     def _walk(self, state, t: float) -> WBCTargets:
         cfg = self.cfg
         tau = t - self.t_step
-        swing_pts = state.contact[_POINTS[self.swing]]
         t_end = self.t_step + self.plan.step_duration
-        if tau >= cfg.touchdown_min_fraction * cfg.planner.step_time and swing_pts.any():
+        if tau >= cfg.touchdown_min_fraction * cfg.planner.step_time and self._landed(state, self.swing):
             self._touchdown(state, t, forced=False)
             if self.mode != WALK:
                 return self._balance(state, t)

@@ -14,12 +14,14 @@ def _run(robot, seconds: float, push: Push | None = None, seed: int = 0):
     sim = Simulator()
     state = sim.reset("vendor_stance", seed=seed)
     ctrl = BalanceController(robot)
-    ctrl.reset(state)
+    ctrl.reset(sim.sense())
     if push is not None:
         sim.add_push(push)
     com_err = []
+    sensors = None
     for _ in range(int(round(seconds / sim.dt))):
-        state = sim.step(ctrl.step(state, state.t))
+        sensors = sim.sense()
+        state = sim.step(ctrl.step(sensors, sensors.t))
         fall = detect_fall(state, sim.nominal_base_height)
         if fall is not None:
             return ctrl, fall, com_err

@@ -9,7 +9,7 @@ from eco_mpc.controllers.protocol import Controller
 from eco_mpc.falls import detect_fall
 from eco_mpc.runner import CommandEvent, run_controller
 from eco_mpc.simulator import SimConfig, Simulator
-from eco_mpc.state import RobotState
+from eco_mpc.state import readout_with_truth
 from models import bruce_data as bd
 from rl_bridge.exporters import export_onnx, export_torchscript
 from rl_bridge.networks import ActorCritic
@@ -38,7 +38,7 @@ class ScriptedPolicy(Policy):
 
 
 def state_at(t, q=None):
-    return RobotState(
+    return readout_with_truth(
         t=t, q=Q0.copy() if q is None else q, qdot=np.zeros(16), base_pos=np.array([0.0, 0.0, 0.45]),
         base_quat=np.array([1.0, 0, 0, 0]), base_lin_vel=np.zeros(3), base_ang_vel=np.zeros(3),
         imu_gyro=np.zeros(3), imu_acc=np.array([0, 0, 9.81]), imu_quat=np.array([1.0, 0, 0, 0]),
@@ -174,7 +174,8 @@ def test_random_eco_checkpoint_runs_2s_and_the_fall_is_reported(tmp_path):
         assert s["sim_time_s"] == pytest.approx(2.0)
         assert s["controller"] == "policy" and s["actuator"].limit == "clamp"
         assert s["fell"] is True and isinstance(s["fall_reason"], str) and 0.0 < s["fall_time_s"] < 2.0
-        assert s["policy_steps"] == 200 and s["nonfinite_actions"] == 0
+        cs = s["controller_stats"]
+        assert cs["policy_steps"] == 200 and cs["nonfinite_actions"] == 0
         assert np.allclose(c.command, [0.1, 0.0, 0.0])
         fall_times.append(s["fall_time_s"])
     # the three runtimes of one network drive the robot the same way
@@ -205,14 +206,15 @@ def test_applied_torque_is_the_eco_pd_on_the_policy_target(tmp_path):
     c = PolicyController(policy)
     sim = Simulator(SimConfig(), actuator_config=c.actuator_config())
     state = sim.reset(pose="eco_default", seed=1)
-    c.reset(state)
+    sensors = sim.sense()
+    c.reset(sensors)
     for k in range(30):
-        cmd = c.step(state, state.t)
+        cmd = c.step(sensors, sensors.t)
         new = sim.step(cmd)
         expected = np.clip(KP * (cmd.q_des[:10] - state.q[:10]) - KD * state.qdot[:10], -8.5, 8.5)
         np.testing.assert_allclose(new.tau[:10], expected, atol=1e-9)
         arm = 5.0 * (Q0[10:] - state.q[10:]) - 1.0 * state.qdot[10:]
         np.testing.assert_allclose(new.tau[10:], np.clip(arm, -4.0, 4.0), atol=1e-9)
-        state = new
+        state, sensors = new, sim.sense()
     np.testing.assert_allclose(c.last_action, np.clip(policy(c.last_observation), -18, 18))
     assert detect_fall(state, sim.nominal_base_height) is None

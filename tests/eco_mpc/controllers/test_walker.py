@@ -23,9 +23,12 @@ def test_walks_at_the_commanded_speed():
     assert s["fell"] is False
     assert s["mean_speed_mps"] == pytest.approx(0.15, rel=0.15)
     assert abs(s["lateral_drift_m"]) < 0.05
-    assert s["steps"] >= 12
+    assert s["controller_stats"]["steps"] >= 12
     assert s["mech_power_w"] > 0.5  # it really moves its legs
-    assert {"median", "p99", "max"} <= set(s["wbc_tick_ms"])
+    assert {"median", "p99", "max"} <= set(s["controller_stats"]["wbc_tick_ms"])
+    # the estimator ran, and the bench scored it against the ground truth
+    assert s["privileged"] is False
+    assert s["estimation"]["base_vel_xy_mps_rms"] < 0.03
 
 
 def test_stop_command_returns_to_balance_on_both_feet():
@@ -49,6 +52,16 @@ def test_out_of_range_commands_are_refused_with_the_component_named():
         walker.set_command(0.1, 0.0, float("nan"))
 
 
+def test_a_seeded_walk_is_reproducible_in_one_process():
+    """Two walkers, one after the other in one process, with the same seed take the same steps to the
+    last bit (the estimator's thresholds would turn any round-off into different footsteps)."""
+    runs = []
+    for _ in range(2):
+        walker = make_controller("mpc")
+        runs.append(run_controller(walker, 1.2, seed=3, commands=[CommandEvent(0.0, 0.1)]).trajectory["q"])
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
 def test_config_is_validated():
     with pytest.raises(ValueError, match="com_height"):
         WalkerConfig(com_height=1.0)
@@ -56,19 +69,42 @@ def test_config_is_validated():
     assert cfg.planner.z_com == pytest.approx(0.36)  # one height for the LIP and the QP
 
 
+GOLDEN_SEED, GOLDEN_DURATION_S, GOLDEN_SPEED = 0, 3.0, 0.1
+
+
 def _golden_run():
     walker = make_controller("mpc")
-    run_controller(walker, 3.0, seed=0, commands=[CommandEvent(0.0, 0.1)], record=False)
-    return [[f["side"], round(f["x"], 5), round(f["y"], 5), round(f["t"], 3)] for f in walker.actual_footsteps]
+    r = run_controller(walker, GOLDEN_DURATION_S, seed=GOLDEN_SEED, commands=[CommandEvent(0.0, GOLDEN_SPEED)],
+                       record=False)
+    steps = [[f["side"], round(f["x"], 5), round(f["y"], 5), round(f["t"], 3)] for f in walker.actual_footsteps]
+    return steps, r.summary
+
+
+def _provenance(summary) -> dict:
+    from eco_mpc.provenance import git_commit, to_jsonable
+
+    return {"seed": GOLDEN_SEED, "duration_s": GOLDEN_DURATION_S, "command_vx": GOLDEN_SPEED,
+            "controller_config": to_jsonable(summary["controller_config"]), "sim": to_jsonable(summary["sim"]),
+            "actuator": to_jsonable(summary["actuator"]), "versions": summary["versions"],
+            "commit": git_commit(), "mass_kg": summary["mass_kg"]}
 
 
 def test_footsteps_match_the_golden_log():
-    """Regression: where the first steps of a seeded 0.1 m/s walk land. Regenerate deliberately with
-    ECO_MPC_REGOLD=1 after a change that is meant to alter the gait."""
-    steps = _golden_run()
+    """Regression: where the first steps of a seeded 0.1 m/s walk land. After a change that is meant to
+    alter the gait, run with ECO_MPC_REGOLD=1: it writes the new log beside the old one (``*.new.json``)
+    for a reviewer to diff and move into place; the test never overwrites its own reference."""
+    steps, summary = _golden_run()
     if os.environ.get("ECO_MPC_REGOLD"):
-        GOLDEN.write_text(json.dumps({"footsteps": steps}, indent=1) + "\n")
-    golden = json.loads(GOLDEN.read_text())["footsteps"]
+        new = GOLDEN.with_suffix(".new.json")
+        new.write_text(json.dumps({"provenance": _provenance(summary), "footsteps": steps}, indent=1) + "\n")
+        pytest.fail(f"wrote {new}; diff it against {GOLDEN.name} and move it into place if the change is intended")
+    golden = json.loads(GOLDEN.read_text())
+    prov = golden["provenance"]
+    # the log is only a reference for the settings it was made with
+    assert prov["seed"] == GOLDEN_SEED and prov["command_vx"] == GOLDEN_SPEED
+    assert prov["mass_kg"] == pytest.approx(summary["mass_kg"])
+    assert set(prov["controller_config"]) == set(_provenance(summary)["controller_config"])
+    golden = golden["footsteps"]
     assert len(steps) == len(golden)
     for got, want in zip(steps, golden):
         assert got[0] == want[0]
@@ -84,12 +120,14 @@ def test_walk_cli_json_and_run_directory(tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout.strip().splitlines()[-1])
-    for key in ("command", "mean_speed_mps", "lateral_drift_m", "yaw_drift_deg", "cot", "energy_per_m_j", "steps",
-                "qp_failures", "wbc_tick_ms", "fell", "mech_power_w", "mass_kg", "versions", "seed"):
+    for key in ("command", "mean_speed_mps", "lateral_drift_m", "yaw_drift_deg", "cot", "energy_per_m_j",
+                "fell", "mech_power_w", "mass_kg", "versions", "seed", "estimation", "privileged"):
         assert key in s, key
+    for key in ("steps", "qp_failures", "wbc_tick_ms"):
+        assert key in s["controller_stats"], key
     assert s["command"] == {"vx": 0.1, "vy": 0.0, "yaw_rate": 0.0}
     steps = json.loads((out / "footsteps.json").read_text())
-    assert len(steps["planned"]) == len(steps["actual"]) == s["steps"]
+    assert len(steps["planned"]) == len(steps["actual"]) == s["controller_stats"]["steps"]
     assert (out / "trajectory.npz").exists() and (out / "summary.json").exists()
 
 
@@ -100,14 +138,21 @@ def test_walk_cli_rejects_out_of_range_speed():
     assert "vx" in p.stderr
 
 
-@pytest.mark.parametrize("options", [{"wbc": {"solver": "daqp"}}, {"wbc": {"solver": "quadprog"}},
+@pytest.mark.parametrize("options", [{"wbc": {"solver": "proxqp"}}, {"wbc": {"solver": "quadprog"}},
                                      {"swing_curve": "bezier"}])
 def test_other_back_ends_walk_the_same_gait(options):
-    """QP back ends and swing bases are interchangeable: the same seed gives the same first steps."""
-    reference = make_controller("mpc")
-    other = make_controller("mpc", **options)
+    """QP back ends and swing bases are interchangeable: the same seed gives the same first steps. The
+    state comes from the oracle and ideal sensors here, so that what is compared is the QP and the
+    swing curve alone (with the estimator a solver's round-off may move a touchdown by a tick)."""
+    from eco_mpc.sensors import SensorConfig
+    from eco_mpc.simulator import SimConfig
+
+    oracle = {"estimator": {"kind": "oracle"}}
+    reference = make_controller("mpc", **oracle)
+    other = make_controller("mpc", **options, **oracle)
     for walker in (reference, other):
-        run_controller(walker, 1.6, seed=0, commands=[CommandEvent(0.0, 0.1)], record=False)
+        run_controller(walker, 1.6, seed=0, commands=[CommandEvent(0.0, 0.1)], record=False,
+                       sim_config=SimConfig(sensors=SensorConfig(model="ideal")))
     a = np.array([[f["x"], f["y"]] for f in reference.actual_footsteps])
     b = np.array([[f["x"], f["y"]] for f in other.actual_footsteps])
     assert len(a) == len(b) >= 4
@@ -122,11 +167,13 @@ def test_a_non_finite_read_out_mid_step_is_counted_not_raised():
 
     walker = make_controller("mpc")
     sim = Simulator()
-    state = sim.reset("vendor_stance", 0)
+    sim.reset("vendor_stance", 0)
+    state = sim.sense()
     walker.reset(state)
     walker.set_command(0.1)
     for _ in range(800):
-        state = sim.step(walker.step(state, state.t))
+        sim.step(walker.step(state, state.t))
+        state = sim.sense()
     assert walker.mode == "walk"
     bad = replace(state, q=np.full(16, np.nan))
     walker.step(bad, bad.t)  # the QP falls back, the planner keeps its plan

@@ -1,0 +1,188 @@
+"""The bench's verdict on a run: what it measured from the ground truth, as a typed record that only
+the runner fills. A controller's own statistics never enter it (the runner keeps them under
+``controller_stats``).
+
+Speed is the distance along the base heading over the metering window divided by its duration;
+power, CoT and J/m come from :class:`eco_mpc.energy.EnergyMeter` on the true joint velocities.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from eco_mpc.provenance import package_versions
+from eco_mpc.state import GroundTruth
+
+
+@dataclass(frozen=True)
+class BenchVerdict:
+    """What the bench measured (SI units; None where the run gave no metering window)."""
+
+    duration_s: float
+    fell: bool
+    fall_reason: str | None
+    fall_time_s: float | None
+    mech_power_w: float | None
+    positive_power_w: float | None
+    motor_power_w: float | None
+    electrical_power_w: float | None
+    winding_resistance_ohm: float | None
+    eco_energy_j: float | None
+    metered_s: float | None
+    cot: float | None
+    energy_per_m_j: float | None
+    mean_speed_mps: float | None
+    lateral_drift_m: float | None
+    window_start_s: float
+    yaw_change_deg: float
+    commanded_yaw_change_deg: float
+    yaw_drift_deg: float
+    base_height_m: float
+    nominal_base_height_m: float
+    sim_time_s: float
+    wall_time_s: float
+    real_time_factor: float | None
+    mass_kg: float
+    seed: int
+    versions: dict
+    actuator: object
+    sim: object
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+_ENERGY_KEYS = ("mech_power_w", "positive_power_w", "motor_power_w", "electrical_power_w",
+                "winding_resistance_ohm", "eco_energy_j", "metered_s", "cot", "energy_per_m_j")
+
+
+def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth | None, meter, fall_reason,
+            fall_time, wall, events, window_start_s, yaw_change_deg) -> BenchVerdict:
+    """The verdict of a finished run from the simulator, the last and window-start ground truths and
+    the energy meter."""
+    mass = sim.total_mass
+    values = dict.fromkeys(_ENERGY_KEYS)
+    values.update(mean_speed_mps=None, lateral_drift_m=None)
+    if window_truth is not None and meter.steps > 0:
+        heading0 = yaw_of(window_truth.base_quat)
+        d = truth.base_pos[:2] - window_truth.base_pos[:2]
+        # distance along the mean heading of the window, so turning runs count their arc progress
+        forward = _forward_progress(window_truth, truth)
+        energy = meter.summary(distance_m=max(forward, 0.0), mass_kg=mass)
+        values.update({k: energy[k] for k in _ENERGY_KEYS})
+        values["mean_speed_mps"] = forward / meter.duration_s
+        c, s = np.cos(heading0), np.sin(heading0)
+        # sideways displacement in the window's initial heading frame, less what vy commanded; a
+        # turning run has no straight line to drift from, so it reports none
+        t0 = window_truth.t
+        turn_deg = np.degrees(_commanded_integral(events, t0, truth.t, "yaw_rate"))
+        values["lateral_drift_m"] = (None if abs(turn_deg) > 5.0 else
+                                     float(-s * d[0] + c * d[1] - _commanded_integral(events, t0, truth.t, "vy")))
+    commanded_yaw = _commanded_yaw_deg(events, truth.t)
+    return BenchVerdict(
+        duration_s=duration_s, fell=fall_reason is not None, fall_reason=fall_reason, fall_time_s=fall_time,
+        window_start_s=window_start_s, yaw_change_deg=yaw_change_deg, commanded_yaw_change_deg=commanded_yaw,
+        yaw_drift_deg=yaw_change_deg - commanded_yaw, base_height_m=float(truth.base_pos[2]),
+        nominal_base_height_m=sim.nominal_base_height, sim_time_s=float(truth.t), wall_time_s=wall,
+        real_time_factor=float(truth.t / wall) if wall > 0 else None, mass_kg=mass, seed=seed,
+        versions=package_versions(), actuator=sim.actuator_config, sim=sim.config, **values)
+
+
+class EstimationError:
+    """RMS error of a controller's state estimate against the ground truth, accumulated per tick.
+
+    The estimate is a dict (``controller.estimated_state()``) with any of ``base_lin_vel`` (world,
+    m/s), ``base_pos`` (world, m; only its height is scored, the horizontal position of a legged
+    odometry drifts by design) and ``base_quat`` (w, x, y, z; scored as the tilt error and, apart,
+    the yaw error). The bench computes the errors; the controller only reports what it believes.
+    """
+
+    def __init__(self):
+        self.n = 0
+        self._sq = {"base_vel_xy_mps": 0.0, "base_vel_z_mps": 0.0, "base_height_m": 0.0, "tilt_deg": 0.0,
+                    "yaw_deg": 0.0}
+        self._max = dict.fromkeys(self._sq, 0.0)
+        self._seen = set()
+
+    def add(self, estimate: dict | None, truth: GroundTruth) -> None:
+        if not estimate:
+            return
+        self.n += 1
+        errs = {}
+        v = estimate.get("base_lin_vel")
+        if v is not None:
+            dv = np.asarray(v, dtype=float) - truth.base_lin_vel
+            errs["base_vel_xy_mps"] = math.hypot(dv[0], dv[1])
+            errs["base_vel_z_mps"] = abs(dv[2])
+        p = estimate.get("base_pos")
+        if p is not None:
+            errs["base_height_m"] = abs(float(p[2]) - float(truth.base_pos[2]))
+        quat = estimate.get("base_quat")
+        if quat is not None:
+            errs["tilt_deg"], errs["yaw_deg"] = _tilt_yaw_error_deg(quat, truth.base_quat)
+        for k, e in errs.items():
+            self._seen.add(k)
+            self._sq[k] += e * e
+            self._max[k] = max(self._max[k], e)
+
+    def summary(self) -> dict | None:
+        if self.n == 0:
+            return None
+        out = {"ticks": self.n}
+        for k in self._sq:
+            if k in self._seen:
+                out[f"{k}_rms"] = math.sqrt(self._sq[k] / self.n)
+                out[f"{k}_max"] = self._max[k]
+        return out
+
+
+def _tilt_yaw_error_deg(q_est, q_true) -> tuple[float, float]:
+    """(tilt error, yaw error) in degrees between two orientations (w, x, y, z): the angle between
+    their z axes, and the difference of their headings."""
+    from models.frames import quat_wxyz_to_matrix
+
+    r_est, r_true = quat_wxyz_to_matrix(q_est), quat_wxyz_to_matrix(q_true)
+    cos_tilt = float(np.clip(r_est[:, 2] @ r_true[:, 2], -1.0, 1.0))
+    dyaw = wrap_angle(math.atan2(r_est[1, 0], r_est[0, 0]) - math.atan2(r_true[1, 0], r_true[0, 0]))
+    return math.degrees(math.acos(cos_tilt)), abs(math.degrees(dyaw))
+
+
+def yaw_of(quat_wxyz: np.ndarray) -> float:
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def wrap_angle(a: float) -> float:
+    """a wrapped to (-pi, pi] (rad), as the angle of exp(i a)."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def _forward_progress(s0: GroundTruth, s1: GroundTruth) -> float:
+    """Distance travelled along the base heading, integrated from the start/end heading average."""
+    y0, y1 = yaw_of(s0.base_quat), yaw_of(s1.base_quat)
+    ym = np.arctan2(np.sin(y0) + np.sin(y1), np.cos(y0) + np.cos(y1))
+    d = s1.base_pos[:2] - s0.base_pos[:2]
+    dyaw = np.angle(np.exp(1j * (y1 - y0)))
+    chord = float(np.cos(ym) * d[0] + np.sin(ym) * d[1])
+    # a chord of a circular arc under-reads the arc by sin(a/2)/(a/2)
+    half = abs(dyaw) / 2
+    return chord / (np.sin(half) / half) if half > 1e-6 else chord
+
+
+def _commanded_integral(events: list, t_start: float, t_end: float, field: str) -> float:
+    """Integral of a piecewise-constant command component over [t_start, t_end] (stop events count 0)."""
+    total = 0.0
+    for i, ev in enumerate(events):
+        t1 = events[i + 1].t_s if i + 1 < len(events) else t_end
+        lo, hi = max(ev.t_s, t_start), min(t1, t_end)
+        if hi > lo and not ev.stop:
+            total += getattr(ev, field) * (hi - lo)
+    return float(total)
+
+
+def _commanded_yaw_deg(events: list, t_end: float) -> float:
+    return float(np.degrees(_commanded_integral(events, 0.0, t_end, "yaw_rate")))
