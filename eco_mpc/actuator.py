@@ -9,6 +9,10 @@ on the (optionally delayed) command, scales it by the motor strength, adds torqu
 either by the motor envelope (each motor clipped at its peak through the leg transmission, the default)
 or by a per-joint clamp (the ECO code's 8.5 N m). Arms are held at their nominal pose by their own PD
 unless the command takes them over. The torques it applies are reported back.
+
+The law itself is :func:`actuator_torques`, written once and vectorised over a leading batch axis:
+the bench's :class:`ActuatorInterface` evaluates it for one robot, the training environment's CPU back
+end (:mod:`rl_bridge.env.batched_mujoco`) for a chunk of envs per physics step.
 """
 
 from __future__ import annotations
@@ -74,7 +78,7 @@ class ActuatorConfig:
     arm_kp: float = bd.ARM_KP
     arm_kd: float = bd.ARM_KD
     arm_pose: tuple = bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L
-    arm_torque_limit: float = 4.0
+    arm_torque_limit: float = bd.ARM_TORQUE_LIMIT
 
     def __post_init__(self):
         if self.limit not in ("envelope", "clamp"):
@@ -100,7 +104,6 @@ class ActuatorInterface:
         self._delay_steps = int(round(self.config.delay_s / self.dt))
         self._rng = np.random.default_rng(0)
         self._queue: deque = deque()
-        self._arm_pose = np.asarray(self.config.arm_pose, dtype=float)
         self.last_tau = np.zeros(N)
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -118,22 +121,58 @@ class ActuatorInterface:
         """Applied torques (16, N m) for this physics step from the active command and the state."""
         # submit() keeps at most delay+1 commands, so the oldest is the one submitted delay steps ago
         cmd = self._queue[0] if self._queue else ActuatorCommand()
-        tau = np.zeros(N) if cmd.tau_ff is None else cmd.tau_ff.copy()
-        if cmd.kp is not None and cmd.q_des is not None:
-            tau += cmd.kp * (cmd.q_des - q)
-        if cmd.kd is not None:
-            vdes = 0.0 if cmd.qdot_des is None else cmd.qdot_des
-            tau += cmd.kd * (vdes - qdot)
         cfg = self.config
-        if not cmd.command_arms:
-            tau[_ARMS] = cfg.arm_kp * (self._arm_pose - q[_ARMS]) - cfg.arm_kd * qdot[_ARMS]
-        tau[: bd.N_LEG] *= cfg.motor_strength
-        if cfg.torque_noise_std > 0:
-            tau[: bd.N_LEG] += self._rng.normal(0.0, cfg.torque_noise_std, bd.N_LEG)
-        if cfg.limit == "envelope":
-            tau[: bd.N_LEG] = saturate_motor_torque(tau[: bd.N_LEG], cfg.peak_nm)
-        else:
-            tau[: bd.N_LEG] = np.clip(tau[: bd.N_LEG], -cfg.clamp_nm, cfg.clamp_nm)
-        tau[_ARMS] = np.clip(tau[_ARMS], -cfg.arm_torque_limit, cfg.arm_torque_limit)
+        noise = self._rng.normal(0.0, cfg.torque_noise_std, bd.N_LEG) if cfg.torque_noise_std > 0 else None
+        tau = actuator_torques(cfg, q, qdot, tau_ff=cmd.tau_ff, q_des=cmd.q_des, qdot_des=cmd.qdot_des, kp=cmd.kp,
+                               kd=cmd.kd, command_arms=cmd.command_arms, noise=noise)
         self.last_tau = tau
         return tau
+
+
+def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *, tau_ff=None, q_des=None,
+                     qdot_des=None, kp=None, kd=None, command_arms: bool = False, strength=None, noise=None,
+                     out: np.ndarray | None = None) -> np.ndarray:
+    """The actuator law: applied joint torques (..., 16) (N m) from the state and a command.
+
+    ``q``, ``qdot``: joint positions and velocities, arrays of one shape (..., 16), model order, with
+    any leading batch shape. Command arrays (``tau_ff``, ``q_des``, ``qdot_des``, ``kp``, ``kd``) are
+    (..., 16), or (..., 10) for a leg-only command; ``None`` means zero, and the P term needs both
+    ``kp`` and ``q_des``. ``command_arms`` hands the arms to the (16-wide) command; otherwise they are held at
+    ``config.arm_pose`` by the arm PD. ``strength``: the leg motor strength, a scalar or (..., 1)
+    (``None``: ``config.motor_strength``). ``noise``: leg torque noise (..., 10) to add, or ``None``.
+    ``out``: an (..., 16) array to write the result into (returned).
+
+    The order of floating-point operations is fixed (the bench-vs-training test checks it to 1e-9):
+    tau = tau_ff + Kp (q_des - q) + Kd (qdot_des - qdot), summed left to right; arm hold
+    Kp_arm (q_arm0 - q) - Kd_arm qdot; legs times strength, plus noise, then limited by the motor
+    envelope (:func:`models.actuation.saturate_motor_torque`) or the per-joint clamp; arms clipped at
+    +-``config.arm_torque_limit``.
+    """
+    cmd = None if tau_ff is None else np.asarray(tau_ff, dtype=float)
+    if kp is not None and q_des is not None:
+        p = kp * (q_des - q[..., :np.shape(kp)[-1]])
+        cmd = p if cmd is None else cmd + p
+    if kd is not None:
+        d = kd * ((0.0 if qdot_des is None else qdot_des) - qdot[..., :np.shape(kd)[-1]])
+        cmd = d if cmd is None else cmd + d
+    if out is None:
+        out = np.empty(q.shape)
+    legs = np.zeros(q.shape[:-1] + (bd.N_LEG,)) if cmd is None else cmd[..., :bd.N_LEG]
+    legs = legs * (config.motor_strength if strength is None else strength)
+    if noise is not None:
+        legs = legs + noise
+    if config.limit == "envelope":
+        out[..., :bd.N_LEG] = saturate_motor_torque(legs, config.peak_nm)
+    else:
+        np.clip(legs, -config.clamp_nm, config.clamp_nm, out=out[..., :bd.N_LEG])
+    if not command_arms:
+        arm_pose = np.asarray(config.arm_pose, dtype=float)
+        arms = config.arm_kp * (arm_pose - q[..., _ARMS]) - config.arm_kd * qdot[..., _ARMS]
+    elif cmd is None:
+        arms = 0.0
+    elif np.shape(cmd)[-1] == N:
+        arms = cmd[..., _ARMS]
+    else:
+        raise ValueError(f"command_arms needs {N}-wide command arrays, got width {np.shape(cmd)[-1]}")
+    np.clip(arms, -config.arm_torque_limit, config.arm_torque_limit, out=out[..., _ARMS])
+    return out

@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
+from eco_mpc.contacts import read_contacts
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
@@ -167,26 +168,7 @@ class Simulator:
 
     def read_state(self) -> RobotState:
         d, m = self.data, self.model
-        contact = np.zeros(4, dtype=bool)
-        forces = np.zeros((4, 3))
-        non_foot = False
-        if d.ncon:
-            con = d.contact
-            frames = con.frame
-            floor, f6 = self._floor, self._contact_f6
-            for i, (g1, g2) in enumerate(con.geom.tolist()):
-                if floor != g1 and floor != g2:
-                    continue
-                on_geom2 = g1 == floor
-                slot = self._foot_slot.get(g2 if on_geom2 else g1)
-                if slot is None:
-                    non_foot = True
-                    continue
-                mujoco.mj_contactForce(m, d, i, f6)
-                # f6 is in the contact frame and acts on geom2 (normal from geom1 to geom2)
-                f_world = frames[i].reshape(3, 3).T @ f6[:3]
-                forces[slot] += f_world if on_geom2 else -f_world
-                contact[slot] = True
+        contact, forces, non_foot, _ = read_contacts(m, d, self._floor, self._foot_slot)
         sensors = d.sensordata
         gyro = sensors[self._gyro:self._gyro + 3].copy()
         quat = sensors[self._quat:self._quat + 4].copy()

@@ -203,8 +203,10 @@ POSES: dict[str, np.ndarray] = {
 # Gains of the ECO paper: per leg (yaw, pitch, roll, knee, ankle); arms Kp 5, Kd 1.
 ECO_KP_LEG = (7.0, 10.0, 7.0, 10.0, 1.5)
 ECO_KD_LEG = (0.2, 0.4, 0.2, 0.4, 0.08)
+# The arm hold: PD to ARM_NOMINAL_R + ARM_NOMINAL_L, torques limited to +-ARM_TORQUE_LIMIT (servo-sized).
 ARM_KP = 5.0
 ARM_KD = 1.0
+ARM_TORQUE_LIMIT = 4.0  # N m
 
 
 def total_mass() -> float:

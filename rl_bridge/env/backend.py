@@ -2,14 +2,16 @@
 
 A back end owns N copies of the plant and advances all of them by one policy step (``decimation``
 physics steps) under held PD targets. It evaluates, at EVERY physics step, the bench's actuator law
+(:func:`eco_mpc.actuator.actuator_torques` with a leg-only command and the per-joint clamp)
 
     tau_leg = clip(s * (Kp (q_target - q) + Kd (0 - qdot)), -clamp, +clamp)
-    tau_arm = clip(Kp_arm (q_arm0 - q) - Kd_arm qdot, -4, +4)
+    tau_arm = clip(Kp_arm (q_arm0 - q) - Kd_arm qdot, -ARM_TORQUE_LIMIT, +ARM_TORQUE_LIMIT)
 
-(s the motor strength), with the new target taking effect ``delay`` physics steps into the policy
-step. Back ends: :mod:`rl_bridge.env.batched_mujoco` (MuJoCo on CPU threads, float64, the bench's
-physics bit for bit) and :mod:`rl_bridge.env.batched_warp` (MuJoCo Warp, float32, on a CUDA device, or
-on Warp's CPU device for checking).
+(s the motor strength; arm gains, pose and limit from :mod:`models.bruce_data`), with the new target
+taking effect ``delay`` physics steps into the policy step. Back ends:
+:mod:`rl_bridge.env.batched_mujoco` (MuJoCo on CPU threads, float64, the bench's physics bit for bit)
+and :mod:`rl_bridge.env.batched_warp` (MuJoCo Warp, float32, on a CUDA device, or on Warp's CPU
+device for checking).
 """
 
 from __future__ import annotations

@@ -1,13 +1,15 @@
 """CPU back end: N MjData (one MjModel per env when randomized) stepped at 1 kHz with a numpy PD.
 
-Per physics step the PD of a chunk of envs is ONE vectorised numpy evaluation (the bench's law and
-arithmetic, see :mod:`rl_bridge.env.backend`), and the only per-env Python is writing ``ctrl`` and
-calling ``mj_step``. With ``num_threads > 1`` each thread runs its chunk's ten physics steps
-(``mj_step`` releases the GIL), synchronising once per policy step. Joint positions and velocities
-are gathered with one ``np.stack`` over views of each MjData's buffers. Because the integrator (implicitfast), the torque law and the order of
-floating-point operations are the bench's, a single env without randomization reproduces
-:class:`eco_mpc.simulator.Simulator` under :class:`eco_mpc.controllers.policy.PolicyController`
-step for step (the equivalence test checks it to 1e-9).
+Per physics step the PD of a chunk of envs is ONE vectorised numpy evaluation of the bench's actuator
+law (:func:`eco_mpc.actuator.actuator_torques`, the very function the bench calls), and the only
+per-env Python is writing ``ctrl`` and calling ``mj_step``. With ``num_threads > 1`` each thread runs
+its chunk's ten physics steps (``mj_step`` releases the GIL), synchronising once per policy step.
+Joint positions and velocities are gathered with one ``np.stack`` over views of each MjData's
+buffers. The contact read-out is the bench's function too (:func:`eco_mpc.contacts.read_contacts`).
+Because the integrator (implicitfast), the torque law and the order of floating-point operations are
+the bench's, a single env without randomization reproduces :class:`eco_mpc.simulator.Simulator` under
+:class:`eco_mpc.controllers.policy.PolicyController` step for step (the equivalence test checks it to
+1e-9).
 
 MuJoCo position actuators (``nstep`` inside MuJoCo, or ``mujoco.rollout`` across threads) would be
 faster but not equivalent: implicitfast integrates an actuator's velocity term implicitly, while the
@@ -21,6 +23,8 @@ import copy
 import mujoco
 import numpy as np
 
+from eco_mpc.actuator import ActuatorConfig, actuator_torques
+from eco_mpc.contacts import contact_slots, read_contacts
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
 from models.loaders import ground_base_height, load_mujoco
@@ -28,7 +32,6 @@ from rl_bridge.env.backend import BatchState, PhysicsBackend
 
 N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
-ARM_TORQUE_LIMIT = 4.0  # N m, the actuator interface's arm limit
 
 
 class MujocoCpuBackend(PhysicsBackend):
@@ -49,6 +52,8 @@ class MujocoCpuBackend(PhysicsBackend):
         self.num_threads = min(int(num_threads), self.num_envs)
         self.decimation = int(decimation)
         self.clamp_nm = float(clamp_nm)
+        # the bench's actuator settings with the training clamp: PD, clamp and arm hold
+        self.actuator_config = ActuatorConfig(limit="clamp", clamp_nm=self.clamp_nm)
         self.base_model = load_mujoco(model_path)
         self.physics_dt = float(self.base_model.opt.timestep)
         m = self.base_model
@@ -59,13 +64,10 @@ class MujocoCpuBackend(PhysicsBackend):
         # ctrl[act[j]] = tau[j]  <=>  ctrl = tau[ctrl_from_joint]
         self.ctrl_from_joint = np.argsort(act)
         self.base_body = m.body("base_link").id
-        self.floor = m.geom("floor").id
-        self.point_geoms = np.array([m.geom(n).id for n in bd.CONTACT_POINTS])
-        self.geom_slot = -np.ones(m.ngeom, dtype=int)
-        self.geom_slot[self.point_geoms] = np.arange(len(self.point_geoms))
+        self.floor, self.foot_slot = contact_slots(m)
+        self.point_geoms = np.array(list(self.foot_slot))
         self.gyro_adr = m.sensor("imu_gyro").adr[0]
         self.quat_adr = m.sensor("imu_quat").adr[0]
-        self.arm_pose = np.asarray(bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L, dtype=float)
         self.leg_dofs = self.vadr[:N_LEG]
         self._nominal = {"body_mass": m.body_mass[self.base_body].copy(),
                          "body_ipos": m.body_ipos[self.base_body].copy(),
@@ -158,7 +160,7 @@ class MujocoCpuBackend(PhysicsBackend):
         qpos_views, qvel_views = self._qpos[chunk], self._qvel[chunk]
         target_prev, target, delay_steps = target_prev[chunk], target[chunk], delay_steps[chunk]
         kp, kd, strength, push_force = kp[chunk], kd[chunk], strength[chunk], push_force[chunk]
-        qa, va, clamp = self.qadr, self.vadr, self.clamp_nm
+        qa, va, law = self.qadr, self.vadr, self.actuator_config
         k = len(datas)
         energy = np.zeros(k)
         pushed = np.flatnonzero(np.any(push_force != 0.0, axis=1))
@@ -168,13 +170,7 @@ class MujocoCpuBackend(PhysicsBackend):
             qvel = np.stack(qvel_views)
             q, qdot = qpos[:, qa], qvel[:, va]
             tgt = np.where(s < delay_steps, target_prev, target)
-            # the bench's order of operations: kp (q_des - q), plus kd (0 - qdot), times strength, clip
-            leg = kp * (tgt - q[:, :N_LEG])
-            leg += kd * (0.0 - qdot[:, :N_LEG])
-            leg *= strength
-            tau[:, :N_LEG] = np.clip(leg, -clamp, clamp)
-            arm = bd.ARM_KP * (self.arm_pose - q[:, N_LEG:]) - bd.ARM_KD * qdot[:, N_LEG:]
-            tau[:, N_LEG:] = np.clip(arm, -ARM_TORQUE_LIMIT, ARM_TORQUE_LIMIT)
+            actuator_torques(law, q, qdot, q_des=tgt, kp=kp, kd=kd, strength=strength, out=tau)
             energy += np.abs(tau[:, :N_LEG] * qdot[:, :N_LEG]).sum(1) * self.physics_dt
             ctrl = tau[:, self.ctrl_from_joint]
             if s == 0:
@@ -201,28 +197,10 @@ class MujocoCpuBackend(PhysicsBackend):
         force = np.zeros((n, 4, 3))
         non_foot = np.zeros(n, dtype=bool)
         selfc = np.zeros(n, dtype=int)
-        f6 = np.zeros(6)
-        floor = self.floor
+        floor, slots = self.floor, self.foot_slot
         for i, (m, d) in enumerate(zip(self.models, self.datas)):
-            if d.ncon == 0:
-                continue
-            geoms = d.contact.geom
-            frames = d.contact.frame
-            for k in range(d.ncon):
-                g1, g2 = int(geoms[k, 0]), int(geoms[k, 1])
-                if g1 != floor and g2 != floor:
-                    selfc[i] += 1
-                    continue
-                other = g2 if g1 == floor else g1
-                slot = self.geom_slot[other]
-                if slot < 0:
-                    non_foot[i] = True
-                    continue
-                mujoco.mj_contactForce(m, d, k, f6)
-                # f6 is in the contact frame and acts on geom2 (normal from geom1 to geom2)
-                f_world = frames[k].reshape(3, 3).T @ f6[:3]
-                force[i, slot] += f_world if other == g2 else -f_world
-                contact[i, slot] = True
+            if d.ncon:
+                _, _, non_foot[i], selfc[i] = read_contacts(m, d, floor, slots, contact[i], force[i])
         ga, qa = self.gyro_adr, self.quat_adr
         return BatchState(
             q=qpos[:, self.qadr], qdot=qvel[:, self.vadr], base_pos=qpos[:, 0:3], base_quat=qpos[:, 3:7],

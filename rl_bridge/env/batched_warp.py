@@ -1,8 +1,10 @@
 """GPU back end: all N plants in one MuJoCo Warp ``Data`` (``nworld = N``), PD and read-out as Warp kernels.
 
 Per policy step the host uploads the held targets and gains once; then, on the device, ``decimation``
-times: one kernel evaluates the bench's actuator law for every world (see
-:mod:`rl_bridge.env.backend`) into ``ctrl`` and accumulates the leg energy
+times: one kernel evaluates the bench's actuator law for every world (the GPU copy of
+:func:`eco_mpc.actuator.actuator_torques` for the training command, in that function's order of
+operations, with the gains and limits of the back end's ``actuator_config``; a test checks the
+kernel against the function) into ``ctrl`` and accumulates the leg energy
 ``sum_j |tau_j qdot_j| dt``, and ``mujoco_warp.step`` advances every world by 1 ms. Two kernels then
 bin the contacts of the last physics step into the toe/heel slots and copy the sensors, so the
 read-out has the CPU back end's semantics (contacts, sensors and geom positions from the start of the
@@ -32,6 +34,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from eco_mpc.actuator import ActuatorConfig
+from eco_mpc.contacts import contact_slots
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
 from models.loaders import ground_base_height, load_mujoco
@@ -48,7 +52,6 @@ except ImportError:  # pragma: no cover - exercised only without the extra
 N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
 N_POINTS = len(bd.CONTACT_POINTS)
-ARM_TORQUE_LIMIT = 4.0  # N m, the actuator interface's arm limit
 # Model fields that get one row per world when the plant is randomized (see apply_params)
 BATCHED_FIELDS = ("body_mass", "body_ipos", "geom_friction", "geom_solref", "dof_frictionloss", "dof_armature")
 
@@ -211,16 +214,19 @@ class MujocoWarpBackend(PhysicsBackend):
         self.num_envs = n = int(num_envs)
         self.decimation = int(decimation)
         self.clamp_nm = float(clamp_nm)
+        # the bench's actuator settings with the training clamp, as the CPU back end: the kernel's
+        # gains, pose and limits come from here
+        self.actuator_config = ActuatorConfig(limit="clamp", clamp_nm=self.clamp_nm)
         self.per_env_models = bool(per_env_models)
         self.base_model = m = load_mujoco(model_path)
         self.physics_dt = float(m.opt.timestep)
         self._scratch = mujoco.MjData(m)
         self.qadr, self.vadr, act = mujoco_addresses(m)
         self.base_body = m.body("base_link").id
-        self.floor = m.geom("floor").id
-        self.point_geoms = np.array([m.geom(nm).id for nm in bd.CONTACT_POINTS])
+        self.floor, foot_slot = contact_slots(m)
+        self.point_geoms = np.array(list(foot_slot))
         geom_slot = -np.ones(m.ngeom, dtype=np.int32)
-        geom_slot[self.point_geoms] = np.arange(N_POINTS)
+        geom_slot[self.point_geoms] = list(foot_slot.values())
         self.gyro_adr = int(m.sensor("imu_gyro").adr[0])
         self.quat_adr = int(m.sensor("imu_quat").adr[0])
         self.leg_dofs = self.vadr[:N_LEG]
@@ -240,7 +246,7 @@ class MujocoWarpBackend(PhysicsBackend):
             arr = lambda a, dt: wp.array(np.ascontiguousarray(a, dtype=dt))  # noqa: E731
             self._qadr, self._vadr, self._act = arr(self.qadr, i32), arr(self.vadr, i32), arr(act, i32)
             self._point_geoms, self._geom_slot = arr(self.point_geoms, i32), arr(geom_slot, i32)
-            self._arm_pose = arr(np.asarray(bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L), f32)
+            self._arm_pose = arr(np.asarray(self.actuator_config.arm_pose), f32)
             zeros = lambda shape, dt=float: wp.zeros(shape, dtype=dt)  # noqa: E731
             self._target_prev, self._target = zeros((n, N_LEG)), zeros((n, N_LEG))
             self._kp, self._kd = zeros((n, N_LEG)), zeros((n, N_LEG))
@@ -356,14 +362,20 @@ class MujocoWarpBackend(PhysicsBackend):
                 wp.launch(_set_base_force, dim=n, inputs=[self._push, 1, self.base_body], outputs=[d.xfrc_applied])
             elif s == push_steps:
                 wp.launch(_set_base_force, dim=n, inputs=[self._push, 0, self.base_body], outputs=[d.xfrc_applied])
-            wp.launch(_pd_substep, dim=n,
-                      inputs=[d.qpos, d.qvel, self._qadr, self._vadr, self._act, self._target_prev, self._target,
-                              self._delay, self._kp, self._kd, self._strength, self._arm_pose, float(bd.ARM_KP),
-                              float(bd.ARM_KD), self.clamp_nm, ARM_TORQUE_LIMIT, s, self.physics_dt],
-                      outputs=[d.ctrl, self._tau, self._energy])
+            self._launch_pd(s)
             mjw.step(self.model, d)
         wp.launch(_set_base_force, dim=n, inputs=[self._push, 0, self.base_body], outputs=[d.xfrc_applied])
         self._launch_readout(self._all_worlds)
+
+    def _launch_pd(self, substep: int) -> None:
+        """The actuator law at physics step ``substep`` of the policy step, into ``ctrl``, ``tau`` and the energy."""
+        d, law = self.data, self.actuator_config
+        wp.launch(_pd_substep, dim=self.num_envs,
+                  inputs=[d.qpos, d.qvel, self._qadr, self._vadr, self._act, self._target_prev, self._target,
+                          self._delay, self._kp, self._kd, self._strength, self._arm_pose, float(law.arm_kp),
+                          float(law.arm_kd), float(law.clamp_nm), float(law.arm_torque_limit), int(substep),
+                          self.physics_dt],
+                  outputs=[d.ctrl, self._tau, self._energy])
 
     def _launch_readout(self, mask) -> None:
         d, n = self.data, self.num_envs

@@ -6,9 +6,10 @@ One :meth:`BruceEnv.step` is one policy step (10 ms):
 2. disturbances due this step (a base force pulse, a base velocity kick);
 3. ten 1 kHz physics steps with the ECO PD and the 8.5 N m clamp (the new target after the env's
    action delay), accumulating the energy cost;
-4. rewards, the cost, termination by the bench's fall rule (:mod:`eco_mpc.falls`: base below 0.6 of
-   its nominal height, tilt over 45 deg, a non-foot floor contact, or a non-finite state; checked at
-   the policy rate) and the time limit (flagged separately as a time-out);
+4. rewards, the cost, termination by the bench's fall rule (:func:`eco_mpc.falls.fall_flags`: base
+   below 0.6 of its nominal height, tilt over 45 deg, a non-foot floor contact, or a non-finite
+   state; checked every policy step, the rule's ``FALL_CHECK_STEPS``, as on the bench) and the time
+   limit (flagged separately as a time-out);
 5. envs that ended are reset (new randomization and command) and their observation is the first of
    the new episode.
 
@@ -20,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from eco_mpc.falls import HEIGHT_FRACTION, MAX_TILT_DEG
+from eco_mpc.falls import FALL_CHECK_STEPS, fall_flags
 from models import bruce_data as bd
 from rl_bridge.env.backend import PhysicsBackend
 from rl_bridge.env.batched_mujoco import MujocoCpuBackend
@@ -34,7 +35,6 @@ from rl_bridge.env.rewards import RewardInputs, compute_rewards, stance_mask
 from rl_bridge.observations import ECO_SPEC
 
 N_LEG = bd.N_LEG
-_COS_MAX_TILT = float(np.cos(np.radians(MAX_TILT_DEG)))
 
 
 def make_backend(cfg: EnvConfig) -> PhysicsBackend:
@@ -60,6 +60,9 @@ class BruceEnv:
 
     def __init__(self, config: EnvConfig | None = None):
         self.cfg = cfg = config if config is not None else EnvConfig()
+        if cfg.decimation != FALL_CHECK_STEPS:  # the env checks the fall rule once per policy step
+            raise ValueError(f"EnvConfig.decimation={cfg.decimation}: the fall rule's period is "
+                             f"{FALL_CHECK_STEPS} physics steps, one policy step")
         n = self.num_envs = cfg.num_envs
         self.backend = make_backend(cfg)
         self.physics_dt = self.backend.physics_dt
@@ -215,18 +218,9 @@ class BruceEnv:
             self.commands[due] = sample_commands(self.cfg.commands, due.size, self.rng)
 
     def fall_flags(self, st) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """The bench's fall rule per env: (fell (N,), {reason: (N,) bool})."""
-        finite = np.all(np.isfinite(st.base_pos), 1) & np.all(np.isfinite(st.base_quat), 1)
-        qn = st.base_quat / np.linalg.norm(st.base_quat, axis=1, keepdims=True)
-        cos_tilt = 1.0 - 2.0 * (qn[:, 1] ** 2 + qn[:, 2] ** 2)
-        reasons = {"non_finite": ~finite,
-                   "height": finite & (st.base_pos[:, 2] < HEIGHT_FRACTION * self.nominal_height),
-                   "tilt": finite & (cos_tilt < _COS_MAX_TILT),
-                   "non_foot_contact": finite & st.non_foot_contact}
-        fell = np.zeros(self.num_envs, dtype=bool)
-        for v in reasons.values():
-            fell |= v
-        return fell, reasons
+        """The bench's fall rule per env (:func:`eco_mpc.falls.fall_flags`): (fell (N,), {reason: (N,)
+        bool}), one reason per fallen env."""
+        return fall_flags(st.base_pos, st.base_quat, st.non_foot_contact, self.nominal_height)
 
     def _disturbances(self) -> tuple[np.ndarray, int]:
         d, n = self.cfg.disturbances, self.num_envs

@@ -1,9 +1,10 @@
-"""The actuator interface: PD law, limits, delay, noise, strength, arms, bad commands."""
+"""The actuator interface and its law (actuator_torques): PD, limits, delay, noise, strength, arms,
+batches, bad commands."""
 
 import numpy as np
 import pytest
 
-from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
+from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface, actuator_torques
 from models import bruce_data as bd
 
 
@@ -83,3 +84,69 @@ def test_config_ranges():
         ActuatorConfig(limit="soft")
     with pytest.raises(ValueError, match="delay_s"):
         ActuatorConfig(delay_s=1.0)
+
+
+ARM_POSE = np.array(bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L)
+
+
+def test_law_leg_pd_strength_clamp_and_arm_hold_by_hand():
+    cfg = ActuatorConfig(limit="clamp", clamp_nm=1.0)
+    q, qdot = np.full((2, 16), 0.1), np.full((2, 16), -0.2)
+    # a leg-only command for two robots: 10 (0.3 - 0.1) + 2 (0 + 0.2) = 2.4 N m, times 0.5 or 0.25
+    tau = actuator_torques(cfg, q, qdot, q_des=np.full((2, 10), 0.3), kp=np.full((2, 10), 10.0),
+                           kd=np.full((2, 10), 2.0), strength=np.array([[0.5], [0.25]]))
+    np.testing.assert_allclose(tau[0, :10], 1.0)  # 1.2 clamped to 1 N m
+    np.testing.assert_allclose(tau[1, :10], 0.6)
+    # arms held: 5 (pose - 0.1) - 1 (-0.2), limited to +-4 N m
+    arms = [-3.8, 4.0, 4.0, 3.2, -4.0, -4.0]
+    np.testing.assert_allclose(tau[:, 10:], [arms, arms], atol=1e-12)
+    assert bd.ARM_TORQUE_LIMIT == cfg.arm_torque_limit == 4.0 and cfg.arm_kp == bd.ARM_KP
+
+
+def test_law_envelope_clips_the_motors_not_the_joints():
+    cfg = ActuatorConfig()  # envelope at 10.5 N m per motor
+    # hip pitch 15 and roll 10 ask motor B for -(15 + 10) / 2 = -12.5 N m: it gives -10.5, motor A keeps
+    # (15 - 10) / 2 = 2.5, so the joints get pitch 2.5 + 10.5 = 13 and roll -(2.5 - 10.5) = 8
+    leg = [11.0, 15.0, 10.0, 0.0, 0.0]
+    tau = actuator_torques(cfg, np.zeros(16), np.zeros(16), tau_ff=np.array(leg + leg + [0.0] * 6), command_arms=True)
+    np.testing.assert_allclose(tau[:10], [10.5, 13.0, 8.0, 0.0, 0.0] * 2, atol=1e-12)
+    np.testing.assert_array_equal(tau[10:], 0.0)
+
+
+def test_law_strength_then_noise_on_the_legs_only_and_commanded_arms():
+    cfg = ActuatorConfig(limit="clamp", clamp_nm=100.0, motor_strength=0.5)
+    tau_ff = np.array([2.0] * 10 + [3.0, -3.0, 10.0, -10.0, 0.0, 1.0])
+    tau = actuator_torques(cfg, np.zeros(16), np.zeros(16), tau_ff=tau_ff, noise=np.full(10, 0.25), command_arms=True)
+    np.testing.assert_allclose(tau[:10], 1.25)  # 2 x 0.5 + 0.25 (noise after strength)
+    np.testing.assert_allclose(tau[10:], [3.0, -3.0, 4.0, -4.0, 0.0, 1.0])  # no strength, arm limit
+    np.testing.assert_array_equal(tau_ff[:2], [2.0, 2.0])  # the command is not modified
+    # an explicit strength overrides the config's; without a command the legs are limp
+    tau = actuator_torques(cfg, np.zeros(16), np.zeros(16), tau_ff=tau_ff, strength=2.0)
+    np.testing.assert_allclose(tau[:10], 4.0)
+    np.testing.assert_allclose(tau[10:], np.clip(bd.ARM_KP * ARM_POSE, -4.0, 4.0))
+    np.testing.assert_array_equal(actuator_torques(cfg, np.zeros(16), np.zeros(16))[:10], 0.0)
+    with pytest.raises(ValueError, match="command_arms"):
+        actuator_torques(cfg, np.zeros(16), np.zeros(16), kp=np.ones(10), q_des=np.ones(10), command_arms=True)
+
+
+@pytest.mark.parametrize("limit", ["envelope", "clamp"])
+def test_law_on_a_batch_is_the_law_on_each_row_bit_for_bit(limit):
+    rng = np.random.default_rng(5)
+    cfg = ActuatorConfig(limit=limit, clamp_nm=6.0)
+    n = 7
+    q, qdot = rng.normal(0, 0.5, (n, 16)), rng.normal(0, 3.0, (n, 16))
+    cmd = {k: rng.normal(0, 5.0, (n, 16)) for k in ("tau_ff", "q_des", "qdot_des", "kp", "kd")}
+    strength, noise = rng.uniform(0.8, 1.2, (n, 1)), rng.normal(0, 0.3, (n, 10))
+    out = np.full((n, 16), np.nan)
+    tau = actuator_torques(cfg, q, qdot, **cmd, strength=strength, noise=noise, out=out)
+    assert tau is out
+    for i in range(n):
+        row = actuator_torques(cfg, q[i], qdot[i], **{k: v[i] for k, v in cmd.items()}, strength=strength[i, 0],
+                               noise=noise[i])
+        np.testing.assert_array_equal(tau[i], row)
+    # the interface is the law on its active command
+    act = ActuatorInterface(ActuatorConfig(limit=limit, clamp_nm=6.0, motor_strength=float(strength[0, 0])))
+    act.submit(ActuatorCommand(**{k: v[0] for k, v in cmd.items()}, command_arms=True))
+    np.testing.assert_array_equal(act.torques(q[0], qdot[0]),
+                                  actuator_torques(cfg, q[0], qdot[0], **{k: v[0] for k, v in cmd.items()},
+                                                   strength=strength[0, 0], command_arms=True))

@@ -1,15 +1,18 @@
-"""The training env's physics and observations are the bench's: replay one action sequence through
-BruceEnv (1 env, no randomization) and through eco_mpc's Simulator driven the PolicyController way."""
+"""The training env's physics, read-out, observations and falls are the bench's: replay one action
+sequence through BruceEnv (1 env, no randomization) and through eco_mpc's Simulator driven the
+PolicyController way, with the bench's fall monitor stepped every 1 ms."""
 
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig
+from eco_mpc.falls import FallMonitor
 from eco_mpc.simulator import SimConfig, Simulator
 from models import bruce_data as bd
 from rl_bridge.env import BruceEnv, EnvConfig, fixed_randomization, no_disturbances
 from rl_bridge.observations import ECO_SPEC, ObsContext, ObservationBuilder
 
 STEPS = 40
+_REASON_TEXT = {"non_finite": "non-finite", "height": "base height", "tilt": "tilt", "non_foot_contact": "non-foot"}
 
 
 def _actions():
@@ -26,8 +29,10 @@ def _bench_run(actions, command):
     kp = np.concatenate([np.tile(bd.ECO_KP_LEG, 2), np.zeros(6)])
     kd = np.concatenate([np.tile(bd.ECO_KD_LEG, 2), np.zeros(6)])
     builder = ObservationBuilder(ECO_SPEC)
+    monitor = FallMonitor(sim.nominal_base_height)
     last = np.zeros(bd.N_LEG)
-    obs, qpos, qvel, clamped, energy = [], [], [], [], []
+    obs, qpos, qvel, clamped, energy, readout = [], [], [], [], [], []
+    fall, physics_steps = None, 0
     for k, a in enumerate(actions):
         obs.append(builder.push(state, ObsContext(command=command, last_action=last, t=state.t, default_q=q0)))
         a = np.clip(a, -18.0, 18.0)
@@ -37,6 +42,10 @@ def _bench_run(actions, command):
         for _ in range(10):
             qdot_before = state.qdot[:bd.N_LEG].copy()
             state = sim.step(ActuatorCommand(q_des=q_des, kp=kp, kd=kd))
+            physics_steps += 1
+            reason = monitor.update(physics_steps, state.base_pos, state.base_quat, state.non_foot_contact)
+            if reason is not None and fall is None:
+                fall = (physics_steps, reason)
             hits += int(np.any(np.abs(state.tau[:bd.N_LEG]) >= bd.ECO_TORQUE_CLAMP - 1e-12))
             # energy by hand: |applied torque x the velocity it was computed from| x 1 ms, summed
             work += sum(abs(state.tau[j] * qdot_before[j]) for j in range(bd.N_LEG)) * 0.001
@@ -45,13 +54,15 @@ def _bench_run(actions, command):
         last = a
         qpos.append(sim.data.qpos.copy())
         qvel.append(sim.data.qvel.copy())
-    return np.array(obs), np.array(qpos), np.array(qvel), np.array(clamped), np.array(energy)
+        readout.append({"contact": state.contact, "contact_force": state.contact_force,
+                        "non_foot_contact": state.non_foot_contact, "tau": state.tau})
+    return np.array(obs), np.array(qpos), np.array(qvel), np.array(clamped), np.array(energy), readout, fall
 
 
 def test_env_replays_the_bench_trajectory():
     actions = _actions()
     command = np.array([0.1, 0.0, 0.2])
-    obs_b, qpos_b, qvel_b, clamped, energy_b = _bench_run(actions, command)
+    obs_b, qpos_b, qvel_b, clamped, energy_b, readout_b, fall_b = _bench_run(actions, command)
     env = BruceEnv(EnvConfig(num_envs=1, randomize=False, randomization=fixed_randomization(),
                              disturbances=no_disturbances(), episode_s=10.0))
     env.reset()
@@ -60,18 +71,36 @@ def test_env_replays_the_bench_trajectory():
     env.actor_history.reset(np.arange(1))
     env.critic_history.reset(np.arange(1))
     obs, _ = env._observe(env.state)
-    obs_e, qpos_e, qvel_e, energy_e = [], [], [], []
+    obs_e, qpos_e, qvel_e, energy_e, readout_e = [], [], [], [], []
+    fall_e = None
     for a in actions:
         obs_e.append(obs[0].copy())
         d = env.backend.datas[0]
-        obs, _, _, costs, dones, _, _ = env.step(a[None])
+        obs, _, _, costs, dones, timeouts, info = env.step(a[None])
         energy_e.append(costs[0, 0])
         if dones[0]:  # the env has reset itself; compare up to the fall
+            fall_e = (len(qpos_e) + 1, [r for r, c in info["fall_counts"].items() if c])
+            assert not timeouts[0]
             break
         qpos_e.append(d.qpos.copy())
         qvel_e.append(d.qvel.copy())
+        st = env.state
+        readout_e.append({"contact": st.contact[0], "contact_force": st.contact_force[0],
+                          "non_foot_contact": st.non_foot_contact[0], "tau": st.tau[0]})
     k = len(qpos_e)
     assert k >= 20, f"the replay fell after {k} policy steps; too short a comparison"
+    # the same fall at the same physics step: the bench's monitor fires after the env's policy step
+    assert fall_b is not None and fall_e is not None, (fall_b, fall_e)
+    assert fall_b[0] == 10 * fall_e[0], (fall_b, fall_e)
+    # one reason, the same one
+    assert len(fall_e[1]) == 1 and fall_b[1].startswith(_REASON_TEXT[fall_e[1][0]]), (fall_b, fall_e)
+    # the read-out after each policy step: contacts binned and forces in the world frame, the torques
+    for b, e in zip(readout_b[:k], readout_e):
+        np.testing.assert_array_equal(e["contact"], b["contact"])
+        assert e["non_foot_contact"] == b["non_foot_contact"]
+        np.testing.assert_allclose(e["contact_force"], b["contact_force"], rtol=0, atol=1e-6)
+        np.testing.assert_allclose(e["tau"], b["tau"], rtol=0, atol=1e-9)
+    assert sum(b["contact"].sum() for b in readout_b[:k]) > k  # feet were on the floor
     assert clamped[:k].sum() > 0, "the compared part should exercise the torque clamp"
     qpos_b, qvel_b, obs_b = qpos_b[:k], qvel_b[:k], obs_b[:k]
     obs_e = obs_e[:k]

@@ -1,6 +1,6 @@
-"""The MuJoCo Warp back end, run on Warp's CPU device: it replays the CPU back end's trajectory to
-float32 accuracy, a reset leaves the other worlds untouched, overflows are counted, and a tiny
-training runs end to end on it."""
+"""The MuJoCo Warp back end, run on Warp's CPU device: its PD kernel is the shared actuator law, it
+replays the CPU back end's trajectory to float32 accuracy, a reset leaves the other worlds
+untouched, overflows are counted, and a tiny training runs end to end on it."""
 
 import json
 
@@ -9,7 +9,9 @@ import pytest
 
 pytest.importorskip("mujoco_warp")
 
+from eco_mpc.actuator import actuator_torques  # noqa: E402
 from models import bruce_data as bd  # noqa: E402
+from models.joint_order import mujoco_addresses  # noqa: E402
 from rl_bridge.env import EnvConfig  # noqa: E402
 from rl_bridge.env.batched_mujoco import MujocoCpuBackend  # noqa: E402
 from rl_bridge.env.batched_warp import MujocoWarpBackend  # noqa: E402
@@ -40,6 +42,47 @@ def _targets(n, steps):
 @pytest.fixture(scope="module")
 def warp_backend():
     return MujocoWarpBackend(N, device="cpu")
+
+
+def test_the_pd_kernel_is_the_shared_actuator_law(warp_backend):
+    """The kernel on random states, targets, delays, gains and strengths against
+    eco_mpc.actuator.actuator_torques on the same (float32) inputs, with clamp and arm limits hit."""
+    import warp as wp
+
+    from rl_bridge.env.batched_warp import _pd_substep
+
+    b, law, m = warp_backend, warp_backend.actuator_config, warp_backend.base_model
+    assert law.limit == "clamp" and law.clamp_nm == bd.ECO_TORQUE_CLAMP
+    assert law.arm_torque_limit == bd.ARM_TORQUE_LIMIT and (law.arm_kp, law.arm_kd) == (bd.ARM_KP, bd.ARM_KD)
+    n, substep, dt = 64, 4, b.physics_dt
+    rng = np.random.default_rng(9)
+    f32 = lambda a: np.asarray(a, dtype=np.float32)  # noqa: E731
+    qpos, qvel = f32(rng.normal(0.0, 0.5, (n, m.nq))), f32(rng.normal(0.0, 3.0, (n, m.nv)))
+    prev, target = f32(rng.normal(0.0, 0.5, (n, bd.N_LEG))), f32(rng.normal(0.0, 0.5, (n, bd.N_LEG)))
+    delay = rng.integers(0, 10, n).astype(np.int32)
+    kp = f32(np.tile(bd.ECO_KP_LEG, 2) * rng.uniform(0.5, 8.0, (n, bd.N_LEG)))
+    kd = f32(np.tile(bd.ECO_KD_LEG, 2) * rng.uniform(0.5, 8.0, (n, bd.N_LEG)))
+    strength = f32(rng.uniform(0.9, 1.1, n))
+    with wp.ScopedDevice(b.device):
+        ctrl, tau, energy = wp.zeros((n, m.nu), dtype=float), wp.zeros((n, bd.N_JOINTS), dtype=float), wp.zeros(n)
+        wp.launch(_pd_substep, dim=n,
+                  inputs=[wp.array(qpos), wp.array(qvel), b._qadr, b._vadr, b._act, wp.array(prev), wp.array(target),
+                          wp.array(delay), wp.array(kp), wp.array(kd), wp.array(strength), b._arm_pose,
+                          float(law.arm_kp), float(law.arm_kd), float(law.clamp_nm), float(law.arm_torque_limit),
+                          substep, dt],
+                  outputs=[ctrl, tau, energy])
+        ctrl, tau, energy = ctrl.numpy(), tau.numpy(), energy.numpy()
+    q, qdot = qpos[:, b.qadr].astype(float), qvel[:, b.vadr].astype(float)
+    q_des = np.where(substep < delay[:, None], prev, target).astype(float)
+    expected = actuator_torques(law, q, qdot, q_des=q_des, kp=kp.astype(float), kd=kd.astype(float),
+                                strength=strength.astype(float)[:, None])
+    np.testing.assert_allclose(tau, expected, rtol=0, atol=2e-5)
+    np.testing.assert_array_equal(ctrl[:, mujoco_addresses(m)[2]], tau)
+    np.testing.assert_allclose(energy, np.abs(expected[:, :bd.N_LEG] * qdot[:, :bd.N_LEG]).sum(1) * dt, rtol=1e-5)
+    # the limits were exercised, and the delayed target was used somewhere
+    assert np.any(np.abs(expected[:, :bd.N_LEG]) == law.clamp_nm) and np.any(np.abs(expected[:, :bd.N_LEG]) < 1.0)
+    assert np.any(np.abs(expected[:, bd.N_LEG:]) == law.arm_torque_limit)
+    assert np.any(substep < delay) and np.any(substep >= delay)
 
 
 def test_warp_backend_replays_the_cpu_backend(warp_backend):
