@@ -18,7 +18,7 @@ import numpy as np
 
 from eco_mpc.actuator import ActuatorConfig
 from eco_mpc.energy import EnergyMeter
-from eco_mpc.falls import detect_fall
+from eco_mpc.falls import FallMonitor
 from eco_mpc.provenance import dumps
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from eco_mpc.state import GroundTruth
@@ -93,6 +93,8 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
     estimate = getattr(controller, "estimated_state", None)
     est_err = EstimationError() if estimate is not None else None
     meter = EnergyMeter(dt=sim.dt, winding_resistance=winding_resistance)
+    # the one fall rule at its one rate (every 10 ms, the training environment's checks)
+    falls = FallMonitor(sim.nominal_base_height)
     n_steps = int(round(duration_s / sim.dt))
     window_step = int(round(window_start_s / sim.dt))
     rec = _Recorder(n_steps) if record else None
@@ -127,7 +129,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         for trigger in push_triggers or ():
             for p in trigger(truth):
                 sim.add_push(p)
-        reason = detect_fall(truth, sim.nominal_base_height)
+        reason = falls.update(k + 1, truth.base_pos, truth.base_quat, truth.non_foot_contact)
         if reason is not None and fall_reason is None:
             fall_reason, fall_time = reason, truth.t
             if stop_on_fall:
