@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from eco_mpc.config import ConfigError, build, load_run_sections
@@ -17,6 +18,20 @@ def _add_run_options(p: argparse.ArgumentParser, default_duration: float) -> Non
     p.add_argument("--config", default=None, help="YAML with sections sim, actuator, controller")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config field, e.g. --set actuator.delay_s=0.005")
+
+
+WALK_DEFAULT_SPEED = 0.1
+
+
+def _add_stress_options(p: argparse.ArgumentParser) -> None:
+    from eco_mpc.schedules import argparse_type, parse_push, parse_schedule
+
+    p.add_argument("--commands", type=argparse_type(parse_schedule), default=None, metavar="SCHEDULE",
+                   help="a command schedule instead of --speed/--vy/--yaw-rate: '0:0.1,6:0.2,12:stop,15:0.1' "
+                        "(T:VX, T:VX:VY:YAW or T:stop) or a YAML file of such events")
+    p.add_argument("--push", type=argparse_type(parse_push), action="append", default=[], metavar="PUSH",
+                   help="a pelvis push, repeatable: 't=6,dir=90,impulse=1.0,duration=0.1' (dir in deg in the "
+                        "heading frame, 0 forward, 90 left; impulse in N s or force=N; duration in s, 0.1 default)")
 
 
 def _configs(args):
@@ -36,7 +51,8 @@ def _configs(args):
 
 
 def _print_summary(summary: dict, as_json: bool) -> None:
-    keys = ("controller", "fell", "fall_reason", "duration_s", "sim_time_s", "mean_speed_mps", "lateral_drift_m",
+    keys = ("controller", "fell", "fall_reason", "duration_s", "sim_time_s", "mean_speed_mps",
+            "mean_lateral_speed_mps", "lateral_drift_m",
             "yaw_drift_deg", "mech_power_w", "positive_power_w", "motor_power_w", "cot", "energy_per_m_j",
             "base_height_m", "real_time_factor", "mass_kg", "seed", "privileged")
     stats_keys = ("steps", "qp_failures", "wbc_tick_ms")
@@ -74,6 +90,7 @@ def cmd_walk(args) -> int:
     from eco_mpc.walk_checks import check_command
 
     sim, actuator, ctrl_values = _configs(args)
+    commands, pushes = _stress_options(args)
     check_command(args.speed, args.vy, args.yaw_rate)
     spec = args.controller
     options = dict(ctrl_values)
@@ -82,7 +99,7 @@ def cmd_walk(args) -> int:
             raise ConfigError("--controller policy needs --policy PATH")
         spec = f"policy:{args.policy}"
     controller = make_controller(spec, **options)
-    commands = [CommandEvent(0.0, args.speed, args.vy, args.yaw_rate)]
+    commands = commands or [CommandEvent(0.0, args.speed, args.vy, args.yaw_rate)]
     viewer = None
     if args.viz:
         from eco_mpc.viz import LiveViewer
@@ -92,20 +109,45 @@ def cmd_walk(args) -> int:
         result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
                                 sim_config=sim, actuator_overrides=actuator, commands=commands,
                                 window_start_s=min(args.window_start, args.duration / 2),
-                                on_step=viewer.on_step if viewer else None)
+                                on_step=viewer.on_step if viewer else None, push_triggers=pushes)
     finally:
         if viewer is not None:
             viewer.close()
-    result.summary["command"] = {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate}
+    result.summary["command"] = (None if args.commands else
+                                 {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate})
+    result.summary["commands"] = [dataclasses.asdict(e) for e in commands]
     if args.out:
         result.save(args.out)
         extra = getattr(controller, "save_plan", None)
         if extra is not None:
             extra(args.out, result.trajectory)
-    print(f"eco-mpc walk: controller {args.controller}, vx {args.speed:g} m/s, vy {args.vy:g} m/s, "
-          f"yaw rate {args.yaw_rate:g} rad/s, {args.duration:g} s, seed {args.seed}")
+    what = (f"commands {_schedule_text(commands)}" if args.commands else
+            f"vx {args.speed:g} m/s, vy {args.vy:g} m/s, yaw rate {args.yaw_rate:g} rad/s")
+    print(f"eco-mpc walk: controller {args.controller}, {what}, {args.duration:g} s, seed {args.seed}"
+          + "".join(f", push t={p.t_s:g} s dir={p.direction_deg:g} deg {p.impulse_ns:g} N s" for p in args.push))
     _print_summary(result.summary, args.json)
     return 0
+
+
+def _stress_options(args):
+    """(command events or None, push triggers) from --commands and --push, checked against the run."""
+    from eco_mpc.schedules import TimedPushTrigger, check_pushes, check_schedule
+
+    commands = None
+    if args.commands:
+        given = [name for name, value, default in (("--speed", args.speed, WALK_DEFAULT_SPEED),
+                                                   ("--vy", args.vy, 0.0), ("--yaw-rate", args.yaw_rate, 0.0))
+                 if value != default]
+        if given:
+            raise ConfigError(f"--commands gives the whole command: drop {', '.join(given)}")
+        check_schedule(args.commands, args.duration)
+        commands = args.commands
+    check_pushes(args.push, args.duration)
+    return commands, [TimedPushTrigger(args.push)] if args.push else []
+
+
+def _schedule_text(events) -> str:
+    return ",".join(f"{e.t_s:g}:stop" if e.stop else f"{e.t_s:g}:{e.vx:g}:{e.vy:g}:{e.yaw_rate:g}" for e in events)
 
 
 def cmd_policy_info(args) -> int:
@@ -129,12 +171,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("walk", help="walk with a controller at a velocity command")
     p.add_argument("--controller", default="mpc", help="mpc | policy | stand")
     p.add_argument("--policy", default=None, help="policy file (ECO/rsl_rl checkpoint, TorchScript, ONNX)")
-    p.add_argument("--speed", type=float, default=0.1, help="forward speed command vx (m/s)")
+    p.add_argument("--speed", type=float, default=WALK_DEFAULT_SPEED, help="forward speed command vx (m/s)")
     p.add_argument("--vy", type=float, default=0.0, help="lateral speed command (m/s)")
     p.add_argument("--yaw-rate", type=float, default=0.0, help="yaw rate command (rad/s)")
     p.add_argument("--window-start", type=float, default=5.0,
                    help="speed and power are averaged from this time to the end (s)")
     p.add_argument("--viz", action="store_true", help="stream the run to meshcat")
+    _add_stress_options(p)
     _add_run_options(p, 10.0)
     p.set_defaults(func=cmd_walk)
 

@@ -11,7 +11,7 @@ walking robot that is about twice as fast as numpy on such tiny arrays.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 
 import mujoco
 import numpy as np
@@ -27,16 +27,19 @@ def contact_slots(model: mujoco.MjModel) -> tuple[int, dict[int, int]]:
     return model.geom("floor").id, {model.geom(name).id: k for k, name in enumerate(bd.CONTACT_POINTS)}
 
 
-def read_contacts(model: mujoco.MjModel, data: mujoco.MjData, floor: int, foot_slot: Mapping[int, int],
+def read_contacts(model: mujoco.MjModel, data: mujoco.MjData, floor: int | Collection[int],
+                  foot_slot: Mapping[int, int],
                   contact: np.ndarray | None = None, force: np.ndarray | None = None
                   ) -> tuple[np.ndarray, np.ndarray, bool, int]:
     """The contacts of ``data`` as (contact (4,) bool, force (4, 3) N, non_foot_contact, self_collisions).
 
+    ``floor``: the floor geom id, or the ids of every floor geom (a plane and steps on it).
     ``contact[k]``: a contact between the floor and slot k's geom exists; ``force[k]``: the sum of
     the floor's forces on that geom, world frame; ``non_foot_contact``: a geom not in ``foot_slot``
     touches the floor; ``self_collisions``: contacts between two robot geoms (neither is the floor).
     ``contact`` and ``force`` may be given (e.g. rows of batch arrays); they are overwritten.
     """
+    floors = (floor,) if isinstance(floor, (int, np.integer)) else tuple(floor)
     hits = None
     non_foot, self_collisions = False, 0
     ncon = data.ncon
@@ -45,9 +48,9 @@ def read_contacts(model: mujoco.MjModel, data: mujoco.MjData, floor: int, foot_s
         frames = con.frame
         f6 = np.empty(6)
         for i, (g1, g2) in enumerate(con.geom.tolist()):
-            if g1 == floor:
+            if g1 in floors:
                 other = g2
-            elif g2 == floor:
+            elif g2 in floors:
                 other = g1
             else:
                 self_collisions += 1

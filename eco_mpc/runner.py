@@ -22,7 +22,7 @@ from eco_mpc.falls import FallMonitor
 from eco_mpc.provenance import dumps
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from eco_mpc.state import GroundTruth
-from eco_mpc.verdict import EstimationError, measure, wrap_angle, yaw_of
+from eco_mpc.verdict import EstimationError, PathMeter, measure, wrap_angle, yaw_of
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
     estimate = getattr(controller, "estimated_state", None)
     est_err = EstimationError() if estimate is not None else None
     meter = EnergyMeter(dt=sim.dt, winding_resistance=winding_resistance)
+    path = PathMeter(sim.dt)
     # the one fall rule at its one rate (every 10 ms, the training environment's checks)
     falls = FallMonitor(sim.nominal_base_height)
     n_steps = int(round(duration_s / sim.dt))
@@ -120,6 +121,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         if k + 1 > window_step:
             # the meters read the true joint velocities, never the encoders
             meter.update(truth.tau, truth.qdot)
+            path.update(yaw_now, truth.base_lin_vel)
         if k + 1 == window_step:
             window_truth = truth
         if rec is not None:
@@ -129,14 +131,15 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         for trigger in push_triggers or ():
             for p in trigger(truth):
                 sim.add_push(p)
-        reason = falls.update(k + 1, truth.base_pos, truth.base_quat, truth.non_foot_contact)
+        # the base height counts from the floor under the base (a slope, a step)
+        reason = falls.update(k + 1, sim.above_floor(truth.base_pos), truth.base_quat, truth.non_foot_contact)
         if reason is not None and fall_reason is None:
             fall_reason, fall_time = reason, truth.t
             if stop_on_fall:
                 break
     wall = time.perf_counter() - wall0
     verdict = measure(sim, seed, duration_s, truth, window_truth, meter, fall_reason, fall_time, wall, events,
-                      window_start_s, float(np.degrees(yaw_total)))
+                      window_start_s, float(np.degrees(yaw_total)), path=path)
     summary = {
         "controller": getattr(controller, "name", type(controller).__name__),
         "controller_config": controller.config() if hasattr(controller, "config") else {},

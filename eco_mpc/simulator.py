@@ -5,18 +5,21 @@ pulses on the pelvis (xfrc_applied); kicks add to the base twist."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
+from eco_mpc.config import check_ranges
 from eco_mpc.contacts import read_contacts
+from eco_mpc.faults import build_plant, floor_of
 from eco_mpc.sensors import SensorConfig, SensorModel
 from eco_mpc.state import GroundTruth, SensorReadout
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from models.loaders import ground_base_height, load_mujoco
+from models.loaders import ground_base_height
 
 
 @dataclass
@@ -27,6 +30,17 @@ class SimConfig:
     sensors: the sensor model (:class:`eco_mpc.sensors.SensorConfig`: datasheet noise, bias and latency
         by default, plus optional extra noise at the ECO training levels).
     floor_friction: sliding friction of every geom (None keeps the model's).
+
+    Plant faults (:mod:`eco_mpc.faults`; the defaults leave the model as read):
+    payload_kg: mass added to the base body (kg; negative takes mass off), its CoM ``payload_com``
+        (m, base frame axes) from the base's own CoM.
+    link_mass_scale: factor on every body's mass and inertia; link_mass_error: relative 1-sigma
+        error drawn per body; link_com_error: 1-sigma CoM offset per body and axis (m); fault_seed
+        draws these errors.
+    floor_slope_deg: floor slope (deg) about floor_slope_axis ('pitch': rising along +x, 'roll':
+        rising toward +y); floor_step_height (m): a box step on the floor from floor_step_x (m)
+        along the floor for floor_step_length (m).
+    joint_friction_scale, joint_damping_scale: factors on the joints' dry friction and damping.
     """
 
     model_path: str | None = None
@@ -34,6 +48,19 @@ class SimConfig:
     init_joint_noise: float = 0.005
     sensors: SensorConfig = field(default_factory=SensorConfig)
     floor_friction: float | None = None
+    payload_kg: float = 0.0
+    payload_com: tuple = (0.0, 0.0, 0.0)
+    link_mass_scale: float = 1.0
+    link_mass_error: float = 0.0
+    link_com_error: float = 0.0
+    fault_seed: int = 0
+    floor_slope_deg: float = 0.0
+    floor_slope_axis: str = "pitch"
+    floor_step_height: float = 0.0
+    floor_step_x: float = 0.4
+    floor_step_length: float = 0.5
+    joint_friction_scale: float = 1.0
+    joint_damping_scale: float = 1.0
 
     def __post_init__(self):
         if abs(self.dt - 0.001) > 1e-12:
@@ -42,6 +69,22 @@ class SimConfig:
             raise ValueError(f"SimConfig.init_joint_noise={self.init_joint_noise} is outside [0, 1]")
         if self.floor_friction is not None and not (0.01 <= self.floor_friction <= 5.0):
             raise ValueError(f"SimConfig.floor_friction={self.floor_friction} is outside [0.01, 5]")
+        self._check_faults()
+
+    def _check_faults(self) -> None:
+        from eco_mpc.faults import SLOPE_AXES
+
+        com = tuple(float(v) for v in self.payload_com)
+        if len(com) != 3 or not all(math.isfinite(v) and abs(v) <= 0.1 for v in com):
+            raise ValueError(f"SimConfig.payload_com={self.payload_com}: expected 3 offsets (m) within +-0.1")
+        self.payload_com = com
+        if self.floor_slope_axis not in SLOPE_AXES:
+            raise ValueError(f"SimConfig.floor_slope_axis must be one of {SLOPE_AXES}, got {self.floor_slope_axis!r}")
+        check_ranges(self, (("payload_kg", -0.5, 1.0), ("link_mass_scale", 0.5, 1.5), ("link_mass_error", 0.0, 0.3),
+                            ("link_com_error", 0.0, 0.02), ("fault_seed", 0, 2**63 - 1),
+                            ("floor_slope_deg", -10.0, 10.0), ("floor_step_height", 0.0, 0.05),
+                            ("floor_step_x", 0.15, 100.0), ("floor_step_length", 0.05, 100.0),
+                            ("joint_friction_scale", 0.0, 10.0), ("joint_damping_scale", 0.0, 10.0)))
 
 
 @dataclass(frozen=True)
@@ -77,14 +120,15 @@ class Simulator:
     actuator_config: ActuatorConfig = field(default_factory=ActuatorConfig)
 
     def __post_init__(self):
-        self.model = load_mujoco(self.config.model_path)
+        # the floor geoms: the plane, and the step of a stepped floor (eco_mpc.faults)
+        self.model, self._floor = build_plant(self.config)
+        self.floor = floor_of(self.config)
         if self.config.floor_friction is not None:
             self.model.geom_friction[:, 0] = self.config.floor_friction
         self.data = mujoco.MjData(self.model)
         self.actuators = ActuatorInterface(self.actuator_config, self.config.dt)
         self._qadr, self._vadr, self._act = mujoco_addresses(self.model)
         self._base_body = self.model.body("base_link").id
-        self._floor = self.model.geom("floor").id
         self._foot_geoms = np.array([self.model.geom(n).id for n in bd.CONTACT_POINTS])
         self._foot_slot = {int(g): k for k, g in enumerate(self._foot_geoms)}
         self._gyro = self.model.sensor("imu_gyro").adr[0]
@@ -128,16 +172,31 @@ class Simulator:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
         self.data.qpos[self._qadr] = q_joints
-        self.nominal_base_height = ground_base_height(self.model, self.data, self._foot_geoms)
+        # the base height above the floor under it; on a flat floor its z
+        self.nominal_base_height = self._ground_base_height() - self.floor.height(*self.data.qpos[0:2])
         if self.config.init_joint_noise > 0:
             q_joints[: bd.N_LEG] += self._rng.normal(0.0, self.config.init_joint_noise, bd.N_LEG)
             self.data.qpos[self._qadr] = q_joints
         self.data.qpos[2] = 0.0
-        self.data.qpos[2] = ground_base_height(self.model, self.data, self._foot_geoms)
+        self.data.qpos[2] = self._ground_base_height()
         self.pushes = []
         mujoco.mj_forward(self.model, self.data)
         self.truth = self.ground_truth()
         return self.truth
+
+    def _ground_base_height(self) -> float:
+        if self.floor.flat:
+            return ground_base_height(self.model, self.data, self._foot_geoms)
+        return self.floor.base_height(self.model, self.data, self._foot_geoms)
+
+    def above_floor(self, pos: np.ndarray) -> np.ndarray:
+        """``pos`` with its z measured from the floor under it (for the fall rule); on a flat floor
+        ``pos`` itself."""
+        if self.floor.flat:
+            return pos
+        out = np.array(pos, dtype=float)
+        out[2] = self.floor.height_above(pos)
+        return out
 
     def add_push(self, push: Push) -> None:
         self.pushes.append(push)

@@ -2,8 +2,11 @@
 the runner fills. A controller's own statistics never enter it (the runner keeps them under
 ``controller_stats``).
 
-Speed is the distance along the base heading over the metering window divided by its duration;
-power, CoT and J/m come from :class:`eco_mpc.energy.EnergyMeter` on the true joint velocities.
+Speed is the distance along the path over the metering window divided by its duration: the true base
+velocity projected on the instantaneous heading, integrated every tick (:class:`PathMeter`), so a
+turning run counts its arc whatever the turn; the lateral speed is the same on the instantaneous left
+axis. Power, CoT and J/m come from :class:`eco_mpc.energy.EnergyMeter` on the true joint
+velocities; CoT and J/m use the path distance.
 """
 
 from __future__ import annotations
@@ -36,6 +39,8 @@ class BenchVerdict:
     cot: float | None
     energy_per_m_j: float | None
     mean_speed_mps: float | None
+    mean_lateral_speed_mps: float | None
+    path_distance_m: float | None
     lateral_drift_m: float | None
     window_start_s: float
     yaw_change_deg: float
@@ -61,20 +66,21 @@ _ENERGY_KEYS = ("mech_power_w", "positive_power_w", "motor_power_w", "electrical
 
 
 def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth | None, meter, fall_reason,
-            fall_time, wall, events, window_start_s, yaw_change_deg) -> BenchVerdict:
-    """The verdict of a finished run from the simulator, the last and window-start ground truths and
-    the energy meter."""
+            fall_time, wall, events, window_start_s, yaw_change_deg, *, path: PathMeter) -> BenchVerdict:
+    """The verdict of a finished run from the simulator, the last and window-start ground truths, the
+    energy meter and the path meter (both fed over the same window)."""
     mass = sim.total_mass
     values = dict.fromkeys(_ENERGY_KEYS)
-    values.update(mean_speed_mps=None, lateral_drift_m=None)
+    values.update(mean_speed_mps=None, mean_lateral_speed_mps=None, path_distance_m=None, lateral_drift_m=None)
     if window_truth is not None and meter.steps > 0:
         heading0 = yaw_of(window_truth.base_quat)
         d = truth.base_pos[:2] - window_truth.base_pos[:2]
-        # distance along the mean heading of the window, so turning runs count their arc progress
-        forward = _forward_progress(window_truth, truth)
+        forward = path.forward_m
         energy = meter.summary(distance_m=max(forward, 0.0), mass_kg=mass)
         values.update({k: energy[k] for k in _ENERGY_KEYS})
         values["mean_speed_mps"] = forward / meter.duration_s
+        values["mean_lateral_speed_mps"] = path.lateral_m / meter.duration_s
+        values["path_distance_m"] = forward
         c, s = np.cos(heading0), np.sin(heading0)
         # sideways displacement in the window's initial heading frame, less what vy commanded; a
         # turning run has no straight line to drift from, so it reports none
@@ -86,7 +92,7 @@ def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth
     return BenchVerdict(
         duration_s=duration_s, fell=fall_reason is not None, fall_reason=fall_reason, fall_time_s=fall_time,
         window_start_s=window_start_s, yaw_change_deg=yaw_change_deg, commanded_yaw_change_deg=commanded_yaw,
-        yaw_drift_deg=yaw_change_deg - commanded_yaw, base_height_m=float(truth.base_pos[2]),
+        yaw_drift_deg=yaw_change_deg - commanded_yaw, base_height_m=float(sim.above_floor(truth.base_pos)[2]),
         nominal_base_height_m=sim.nominal_base_height, sim_time_s=float(truth.t), wall_time_s=wall,
         real_time_factor=float(truth.t / wall) if wall > 0 else None, mass_kg=mass, seed=seed,
         versions=package_versions(), actuator=sim.actuator_config, sim=sim.config, **values)
@@ -161,16 +167,25 @@ def wrap_angle(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
-def _forward_progress(s0: GroundTruth, s1: GroundTruth) -> float:
-    """Distance travelled along the base heading, integrated from the start/end heading average."""
-    y0, y1 = yaw_of(s0.base_quat), yaw_of(s1.base_quat)
-    ym = np.arctan2(np.sin(y0) + np.sin(y1), np.cos(y0) + np.cos(y1))
-    d = s1.base_pos[:2] - s0.base_pos[:2]
-    dyaw = np.angle(np.exp(1j * (y1 - y0)))
-    chord = float(np.cos(ym) * d[0] + np.sin(ym) * d[1])
-    # a chord of a circular arc under-reads the arc by sin(a/2)/(a/2)
-    half = abs(dyaw) / 2
-    return chord / (np.sin(half) / half) if half > 1e-6 else chord
+class PathMeter:
+    """Distance along the path, integrated every physics step from the true base velocity (world
+    frame) and heading: forward on the instantaneous heading, lateral on the instantaneous left axis.
+    With MuJoCo's position update from the new velocity, a straight run's forward distance equals its
+    displacement along the heading to round-off."""
+
+    def __init__(self, dt: float):
+        self.dt = float(dt)
+        self.forward_m = 0.0
+        self.lateral_m = 0.0
+        self.steps = 0
+
+    def update(self, yaw: float, base_lin_vel) -> None:
+        """One step: ``yaw`` (rad) and the base velocity (m/s, world) after it."""
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx, vy = float(base_lin_vel[0]), float(base_lin_vel[1])
+        self.forward_m += (c * vx + s * vy) * self.dt
+        self.lateral_m += (c * vy - s * vx) * self.dt
+        self.steps += 1
 
 
 def _commanded_integral(events: list, t_start: float, t_end: float, field: str) -> float:

@@ -108,8 +108,9 @@ MOTOR_INERTIA = 0.00182
 LEG_ARMATURE = {"hip_yaw": MOTOR_INERTIA, "hip_pitch": 2 * MOTOR_INERTIA,
                 "hip_roll": 2 * MOTOR_INERTIA, "knee_pitch": 2 * MOTOR_INERTIA,
                 "ankle_pitch": MOTOR_INERTIA}
-# Joint friction of a BEAR joint (third-party identification): viscous and dry. Worth about 1 W of
-# walking power, which the plant dissipates and no controller's model sees.
+# Joint friction of a BEAR joint (third-party identification): viscous and dry. About 0.35 W of the
+# MPC walker's 2.5 W at 0.1 m/s (benchmarks/power_breakdown.py), which the plant dissipates and no
+# controller's model sees.
 LEG_DAMPING = 0.0011
 LEG_FRICTIONLOSS = 0.066
 # Arms are position-mode servos: geared motors with a reflected inertia of the same order as a BEAR.

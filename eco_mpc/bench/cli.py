@@ -141,4 +141,8 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--no-report", action="store_true", help="push.csv and replays only: no push.md, no polar plot")
     _add_common(p)
     p.set_defaults(func=_interruptible(cmd_push))
+
+    from eco_mpc.bench.faults_cli import add_faults_command
+
+    add_faults_command(bsub)
     return bench
