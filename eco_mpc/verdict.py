@@ -98,7 +98,8 @@ class EstimationError:
     The estimate is a dict (``controller.estimated_state()``) with any of ``base_lin_vel`` (world,
     m/s), ``base_pos`` (world, m; only its height is scored, the horizontal position of a legged
     odometry drifts by design) and ``base_quat`` (w, x, y, z; scored as the tilt error and, apart,
-    the yaw error). The bench computes the errors; the controller only reports what it believes.
+    the yaw error), and ``estimator`` (its name). The bench computes the errors; the controller only
+    reports what it believes.
     """
 
     def __init__(self):
@@ -107,11 +108,13 @@ class EstimationError:
                     "yaw_deg": 0.0}
         self._max = dict.fromkeys(self._sq, 0.0)
         self._seen = set()
+        self.name = None
 
     def add(self, estimate: dict | None, truth: GroundTruth) -> None:
         if not estimate:
             return
         self.n += 1
+        self.name = estimate.get("estimator", self.name)
         errs = {}
         v = estimate.get("base_lin_vel")
         if v is not None:
@@ -132,7 +135,7 @@ class EstimationError:
     def summary(self) -> dict | None:
         if self.n == 0:
             return None
-        out = {"ticks": self.n}
+        out = {"estimator": self.name, "ticks": self.n}
         for k in self._sq:
             if k in self._seen:
                 out[f"{k}_rms"] = math.sqrt(self._sq[k] / self.n)

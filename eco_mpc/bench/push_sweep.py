@@ -2,7 +2,9 @@
 the controller survives, found by bisection on the magnitude (each probe a full simulation).
 
 A probe walks at the speed command from rest, the push trigger fires at the chosen gait event, and the
-probe survives when no fall (eco_mpc.falls) happens before ``survive_s`` after the pulse ends. The 0 N
+probe survives when the robot is walking again ``survive_s`` after the pulse ends: no fall
+(eco_mpc.falls), steps continuing and the speed back within 50 % of the command
+(:mod:`eco_mpc.bench.recovery`). The 0 N
 probe runs first: a controller that falls without a push, or never lifts the timed foot within
 ``max_wait_s`` after the settle time, fails the case with that reason. Impulse J = F x duration.
 """
@@ -23,6 +25,7 @@ from eco_mpc.bench.lip_bound import lip_push_bound, side_label
 from eco_mpc.bench.plant import configs, model_mass_kg
 from eco_mpc.bench.progress import Progress
 from eco_mpc.bench.push_trigger import LiftOffPushTrigger
+from eco_mpc.bench.recovery import RecoveryMonitor
 from eco_mpc.bench.results import ResultStore, atomic_write_text
 from eco_mpc.provenance import package_versions
 
@@ -67,10 +70,15 @@ def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeO
     trigger = LiftOffPushTrigger(case.timing, case.settle_s, case.phase, case.direction_deg, case.duration_s,
                                  force_n)
     wait_end = case.settle_s + case.max_wait_s
+    recovery = []
 
     def on_step(state):
         if trigger.fired_t is not None:
-            if state.t >= trigger.fired_t + case.duration_s + case.survive_s - 1e-9:
+            end = trigger.fired_t + case.duration_s + case.survive_s
+            if not recovery:
+                recovery.append(RecoveryMonitor(case.speed, end))
+            recovery[0].update(state)
+            if state.t >= end - 1e-9:
                 raise _WindowOver
         elif not trigger.waiting and state.t > wait_end:
             raise _NoLiftOff
@@ -82,7 +90,8 @@ def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeO
                                 commands=[CommandEvent(0.0, case.speed)], push_triggers=[trigger],
                                 on_step=on_step, stop_on_fall=True)
     except _WindowOver:
-        return ProbeOutcome(True, None, trigger, None)
+        walking, why = recovery[0].verdict()
+        return ProbeOutcome(walking, why, trigger, None)
     except _NoLiftOff:
         what = "double-stance push time" if case.timing == "double_stance" else f"{case.timing}-foot lift-off"
         return ProbeOutcome(False, f"no lift-off: no {what} seen within {case.max_wait_s:g} s after the "

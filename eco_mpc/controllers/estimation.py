@@ -221,8 +221,9 @@ class BaseStateEstimator:
         """What the controller believes (world frame): base position, velocity and orientation."""
         if self.oracle:
             t = self._truth
-            return {"base_pos": t.base_pos, "base_lin_vel": t.base_lin_vel, "base_quat": t.base_quat}
-        return {"base_pos": self.kf.x[0], "base_lin_vel": self.kf.x[1], "base_quat": self.quat}
+            return {"estimator": "oracle", "base_pos": t.base_pos, "base_lin_vel": t.base_lin_vel,
+                    "base_quat": t.base_quat}
+        return {"estimator": "kalman", "base_pos": self.kf.x[0], "base_lin_vel": self.kf.x[1], "base_quat": self.quat}
 
 
 class MomentumObserver:

@@ -13,7 +13,7 @@ Modes:
 
 What is drawn: the robot's MuJoCo geoms; green arrows = floor forces on the toe/heel points (5 mm/N);
 magenta arrow = the push while it acts, ending at the pelvis (10 mm/N); gold sphere = CoM, cyan sphere =
-DCM (c + c_dot/omega, omega = sqrt(9.81/0.365) 1/s), each with a disc below it on the floor; blue/red foot
+DCM (c + c_dot/omega, omega = sqrt(9.81/z_c) 1/s with the run's own CoM height z_c, 0.365 m if it has none), each with a disc below it on the floor; blue/red foot
 marks = left/right footsteps, actual ones (from the contact flags) appearing at touchdown, translucent
 ones = planned, read from footsteps.json or plan.npz in the run directory when present (formats in
 eco_mpc.viz.footsteps). The label over the robot (also printed) names the case, its push and its outcome.
@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 
@@ -93,9 +94,11 @@ def cmd_view(args) -> int:
 def _prepare(vis, scene, path, config, args):
     from eco_mpc.viz.replay import ReplayPainter
     from eco_mpc.viz.runs import load_run
-    from eco_mpc.viz.track import build_track
+    from eco_mpc.viz.track import build_track, lip_height_of
 
     run = load_run(path)
+    # the DCM overlay uses the LIP height of the run's own controller
+    config = replace(config, lip_height=lip_height_of(run.summary, config.lip_height))
     track = build_track(run, scene, config, args.start, args.end)
     painter = ReplayPainter(vis, scene, config)
     painter.draw(track, run.label)

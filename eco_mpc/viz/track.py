@@ -54,6 +54,16 @@ class ViewConfig:
         return float(np.sqrt(GRAVITY / self.lip_height))
 
 
+def lip_height_of(summary: dict, default: float = LIP_HEIGHT_M) -> float:
+    """The CoM height (m) a run's controller walked with (its ``com_height``, else its planner's
+    ``z_com``), for the DCM's omega; ``default`` when the summary names none (a policy, a stand)."""
+    cfg = (summary or {}).get("controller_config") or {}
+    for value in (cfg.get("com_height"), (cfg.get("planner") or {}).get("z_com")):
+        if isinstance(value, (int, float)) and 0.05 <= value <= 2.0:
+            return float(value)
+    return default
+
+
 @dataclass
 class ReplayTrack:
     """Sampled display frames of one run (m frames), world frame, SI units."""

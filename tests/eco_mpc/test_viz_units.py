@@ -210,3 +210,12 @@ def test_track_of_a_minimal_run_samples_speed_over_fps(tmp_path):
     assert part.times[0] == pytest.approx(0.5) and part.times[-1] <= 0.6 + 1e-9 and len(part) == 4
     # a robot at rest: the DCM sits on the CoM
     np.testing.assert_allclose(part.dcm, part.com[:, :2], atol=1e-12)
+
+
+def test_the_dcm_overlay_uses_the_runs_own_com_height():
+    from eco_mpc.viz.track import LIP_HEIGHT_M, lip_height_of
+
+    assert lip_height_of({"controller_config": {"type": "mpc_walker", "com_height": 0.34}}) == 0.34
+    assert lip_height_of({"controller_config": {"planner": {"z_com": 0.38}}}) == 0.38
+    assert lip_height_of({"controller_config": {"type": "policy"}}) == LIP_HEIGHT_M
+    assert lip_height_of({}) == LIP_HEIGHT_M
