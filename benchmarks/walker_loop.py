@@ -56,9 +56,9 @@ def _replay_step_times(commands, pose, seed: int) -> np.ndarray:
     return times
 
 
-def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0) -> dict:
+def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: str = "kalman") -> dict:
     """Run the benchmark; returns the figures it prints (microseconds, real-time factor)."""
-    walker = make_controller("mpc")
+    walker = make_controller("mpc", estimator={"kind": estimator})
     log = _CommandLog(walker)
     pose = start_pose(walker)
     result = run_controller(log, duration, seed=seed, pose=pose, commands=[CommandEvent(0.0, speed)],
@@ -70,7 +70,8 @@ def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0) -> dict:
     ctrl = walker.tick_timer.summary()
     return {
         "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
-        "fell": s["fell"], "steps": s["steps"], "qp_failures": s["qp_failures"],
+        "fell": s["fell"], "steps": s["controller_stats"]["steps"], "qp_failures": s["controller_stats"]["qp_failures"],
+        "estimation": s["estimation"],
         "controller_median_us": ctrl["median_us"], "controller_p99_us": ctrl["p99_us"],
         "wbc_median_us": wbc["step_time"]["median_us"], "wbc_p99_us": wbc["step_time"]["p99_us"],
         "qp_median_us": wbc["solve_time"]["median_us"], "qp_p99_us": wbc["solve_time"]["p99_us"],
@@ -85,11 +86,13 @@ def main(argv=None) -> None:
     parser.add_argument("--speed", type=float, default=0.1, help="forward speed command (m/s, default 0.1)")
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds (default 10)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--estimator", choices=("kalman", "oracle"), default="kalman",
+                        help="the walker's base-state estimator (default kalman; oracle = the privileged ablation)")
     args = parser.parse_args(argv)
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    r = run(args.speed, args.duration, args.seed)
-    print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed} "
-          f"(load average {load}, {os.cpu_count()} CPUs)")
+    r = run(args.speed, args.duration, args.seed, args.estimator)
+    print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed}, estimator "
+          f"{args.estimator} (load average {load}, {os.cpu_count()} CPUs)")
     print(f"  whole loop       real-time factor {r['real_time_factor']:.2f}  "
           f"({r['sim_time_s']:.2f} s simulated in {r['wall_time_s']:.2f} s wall; {r['steps']} steps, "
           f"fell {r['fell']}, QP failures {r['qp_failures']})")

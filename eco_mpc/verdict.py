@@ -115,22 +115,26 @@ class EstimationError:
             return
         self.n += 1
         self.name = estimate.get("estimator", self.name)
-        errs = {}
+        # plain floats: this runs every 1 kHz tick inside the timed loop
         v = estimate.get("base_lin_vel")
         if v is not None:
-            dv = np.asarray(v, dtype=float) - truth.base_lin_vel
-            errs["base_vel_xy_mps"] = math.hypot(dv[0], dv[1])
-            errs["base_vel_z_mps"] = abs(dv[2])
+            vt = truth.base_lin_vel
+            self._score("base_vel_xy_mps", math.hypot(float(v[0]) - float(vt[0]), float(v[1]) - float(vt[1])))
+            self._score("base_vel_z_mps", abs(float(v[2]) - float(vt[2])))
         p = estimate.get("base_pos")
         if p is not None:
-            errs["base_height_m"] = abs(float(p[2]) - float(truth.base_pos[2]))
+            self._score("base_height_m", abs(float(p[2]) - float(truth.base_pos[2])))
         quat = estimate.get("base_quat")
         if quat is not None:
-            errs["tilt_deg"], errs["yaw_deg"] = _tilt_yaw_error_deg(quat, truth.base_quat)
-        for k, e in errs.items():
-            self._seen.add(k)
-            self._sq[k] += e * e
-            self._max[k] = max(self._max[k], e)
+            tilt, yaw = _tilt_yaw_error_deg(quat, truth.base_quat)
+            self._score("tilt_deg", tilt)
+            self._score("yaw_deg", yaw)
+
+    def _score(self, key: str, e: float) -> None:
+        self._seen.add(key)
+        self._sq[key] += e * e
+        if e > self._max[key]:
+            self._max[key] = e
 
     def summary(self) -> dict | None:
         if self.n == 0:
@@ -145,13 +149,17 @@ class EstimationError:
 
 def _tilt_yaw_error_deg(q_est, q_true) -> tuple[float, float]:
     """(tilt error, yaw error) in degrees between two orientations (w, x, y, z): the angle between
-    their z axes, and the difference of their headings."""
-    from models.frames import quat_wxyz_to_matrix
+    their body z axes, and the difference of their headings (the yaw of each body x axis)."""
+    def z_axis_and_yaw(q):
+        w, x, y, z = (float(c) for c in q)
+        n2 = w * w + x * x + y * y + z * z
+        # third column of R(q) / |q|^2, and atan2(R10, R00)
+        zx, zy, zz = 2 * (x * z + w * y) / n2, 2 * (y * z - w * x) / n2, 1 - 2 * (x * x + y * y) / n2
+        return (zx, zy, zz), math.atan2(2 * (x * y + w * z), w * w + x * x - y * y - z * z)
 
-    r_est, r_true = quat_wxyz_to_matrix(q_est), quat_wxyz_to_matrix(q_true)
-    cos_tilt = float(np.clip(r_est[:, 2] @ r_true[:, 2], -1.0, 1.0))
-    dyaw = wrap_angle(math.atan2(r_est[1, 0], r_est[0, 0]) - math.atan2(r_true[1, 0], r_true[0, 0]))
-    return math.degrees(math.acos(cos_tilt)), abs(math.degrees(dyaw))
+    (a, ya), (b, yb) = z_axis_and_yaw(q_est), z_axis_and_yaw(q_true)
+    cos_tilt = max(-1.0, min(1.0, a[0] * b[0] + a[1] * b[1] + a[2] * b[2]))
+    return math.degrees(math.acos(cos_tilt)), abs(math.degrees(wrap_angle(ya - yb)))
 
 
 def yaw_of(quat_wxyz: np.ndarray) -> float:

@@ -106,21 +106,30 @@ class LegKinematics:
 
 
 class BaseKalmanFilter:
-    """The linear filter of the module docstring; ``update`` once per 1 kHz tick."""
+    """The linear filter of the module docstring; ``update`` once per 1 kHz tick.
+
+    The planted points' velocity measurements all observe the same v, so they enter as their mean
+    with variance sigma_v^2 / n: at most five measurement rows per axis, and the predict step is
+    written out for F's two coupled rows (p, v). About 15 small array operations a tick.
+    """
 
     def __init__(self, config: EstimatorConfig, dt: float = 0.001):
         self.cfg = config
         self.dt = dt
-        self.F = np.eye(6)
-        self.F[0, 1] = dt
-        self.b = np.array([0.5 * dt * dt, dt, 0.0, 0.0, 0.0, 0.0])
         self.x = np.zeros((6, 3))  # rows p, v, p_toe_l, p_heel_l, p_toe_r, p_heel_r; columns x, y, z
         self.P = np.eye(6)
         qa = config.accel_noise ** 2
         self._q_base = np.array([[qa * dt**4 / 4, qa * dt**3 / 2], [qa * dt**3 / 2, qa * dt * dt]])
-        self._h_pos = np.hstack([-np.ones((4, 1)), np.zeros((4, 1)), np.eye(4)])
-        self._h_vel = np.zeros((1, 6))
-        self._h_vel[0, 1] = 1.0
+        self._q_slip = config.foot_slip_noise ** 2 * dt
+        self._q_swing = config.foot_swing_noise ** 2 * dt
+        h = np.hstack([-np.ones((4, 1)), np.zeros((4, 1)), np.eye(4)])
+        h_v = np.zeros((1, 6))
+        h_v[0, 1] = 1.0
+        self._H = {False: h, True: np.vstack([h, h_v])}
+        self._r_pos = config.kin_pos_noise ** 2
+        self._r_vel = config.kin_vel_noise ** 2
+        self._y = np.zeros((5, 3))
+        self._feet = np.arange(2, 6)
 
     def reset(self, base_pos, point_pos: np.ndarray, base_vel=None) -> None:
         self.x[0] = base_pos
@@ -131,25 +140,33 @@ class BaseKalmanFilter:
     def update(self, acc_world: np.ndarray, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """One predict/correct step. ``rel_pos[k]`` = R r_k, ``point_vel[k]`` = R (J_k qdot + w x r_k),
         ``planted[k]`` True for a weight-bearing point."""
-        cfg, dt = self.cfg, self.dt
-        x, F = self.x, self.F
-        # predict
-        x[:] = F @ x + np.outer(self.b, acc_world)
-        P = F @ self.P @ F.T
+        dt, x, P = self.dt, self.x, self.P
+        # predict: p += v dt + a dt^2 / 2, v += a dt; P <- F P F^T + Q with F = I + dt e_0 e_1^T
+        x[0] += dt * x[1] + (0.5 * dt * dt) * acc_world
+        x[1] += dt * acc_world
+        P[0] += dt * P[1]
+        P[:, 0] += dt * P[:, 1]
         P[:2, :2] += self._q_base
-        P[np.arange(2, 6), np.arange(2, 6)] += np.where(planted, cfg.foot_slip_noise, cfg.foot_swing_noise) ** 2 * dt
-        # measurements: the four relative positions, then -v once per planted point
+        P[self._feet, self._feet] += np.where(planted, self._q_slip, self._q_swing)
+        # correct with the four relative positions and the planted points' mean velocity
         n_v = int(planted.sum())
-        H = np.vstack([self._h_pos] + [self._h_vel] * n_v)
-        Y = np.vstack([rel_pos, -point_vel[planted]])
-        r_diag = np.r_[np.full(4, cfg.kin_pos_noise ** 2), np.full(n_v, cfg.kin_vel_noise ** 2)]
+        H = self._H[n_v > 0]
+        m = H.shape[0]
+        y = self._y[:m]
+        y[:4] = rel_pos
+        if n_v:
+            y[4] = -point_vel[planted].mean(0)
         PHt = P @ H.T
         S = H @ PHt
-        S[np.diag_indices_from(S)] += r_diag
+        S[0, 0] += self._r_pos
+        S[1, 1] += self._r_pos
+        S[2, 2] += self._r_pos
+        S[3, 3] += self._r_pos
+        if n_v:
+            S[4, 4] += self._r_vel / n_v
         K = np.linalg.solve(S, PHt.T).T  # P H^T S^-1 (S symmetric)
-        x += K @ (Y - H @ x)
-        self.P = P - K @ PHt.T
-        self.x = x
+        x += K @ (y - H @ x)
+        P -= K @ PHt.T
 
     @property
     def base_pos(self) -> np.ndarray:
@@ -198,12 +215,13 @@ class BaseStateEstimator:
         """(4,) bool: a point bears weight when its foot is in stance and it lies within
         ``roll_tolerance`` (m) of that foot's lowest point."""
         tol = self.cfg.roll_tolerance
-        planted = np.zeros(4, dtype=bool)
+        z = rel[:, 2].tolist()
+        flags = [False] * 4
         for i, s in ((0, "l"), (2, "r")):
             if stance[s]:
-                z = rel[i:i + 2, 2]
-                planted[i:i + 2] = z <= z.min() + tol
-        return planted
+                low = min(z[i], z[i + 1]) + tol
+                flags[i], flags[i + 1] = z[i] <= low, z[i + 1] <= low
+        return np.array(flags)
 
     def _configuration(self, sensors):
         self.quat = np.asarray(sensors.imu_quat, dtype=float)

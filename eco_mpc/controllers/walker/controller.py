@@ -181,9 +181,12 @@ class MPCWalker:
             return bool(state.truth.contact[_POINTS[side]].any())
         est, kin = self.cfg.estimator, self.wbc.kin
         z = kin.contact_pos[:, 2]
-        self.swing_height = float(z[_POINTS[side]].min() - z[_POINTS[_other(side)]].min())
+        i, j = (0, 2) if side == "l" else (2, 0)
+        self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
+        if self.swing_height > est.touchdown_height:
+            return False  # still in the air by the kinematics: the force estimate is not needed
         self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
-        return self.swing_height <= est.touchdown_height and self.swing_force_z > est.touchdown_force
+        return self.swing_force_z > est.touchdown_force
 
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
