@@ -1,91 +1,134 @@
-"""The ``eco-mpc`` command line."""
+"""The ``eco-mpc`` command line.
+
+Exit codes: 0 done; 2 a bad argument, config value, input file or output path (the message names it
+and what was expected; nothing was simulated); 3 ``stand`` or ``walk`` finished and the robot fell
+(the summary and the run directory are still written); 130 interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
-from eco_mpc.config import ConfigError, build, load_run_sections
+from eco_mpc.config import (RUN_SECTIONS, ConfigError, add_config_options, build, command_parser_class,
+                            load_run_sections)
 from eco_mpc.provenance import dumps
+
+EXIT_OK = 0
+EXIT_ERROR = 2
+EXIT_FELL = 3
 
 
 def _add_run_options(p: argparse.ArgumentParser, default_duration: float) -> None:
     p.add_argument("--duration", type=float, default=default_duration, help="simulated seconds")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default=None, help="run directory: summary.json, trajectory.npz")
-    p.add_argument("--json", action="store_true", help="print the summary as one JSON line, last")
-    p.add_argument("--config", default=None, help="YAML with sections sim, actuator, controller")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config field, e.g. --set actuator.delay_s=0.005")
+    p.add_argument("--seed", type=int, default=0, help="seed of the initial perturbation and noises")
+    p.add_argument("--out", default=None, help="run directory: summary.json, trajectory.npz (docs/outputs.md)")
+    p.add_argument("--overwrite", action="store_true", help="replace the run already in --out")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON line, last on stdout")
+    add_config_options(p, RUN_SECTIONS, "actuator.delay_s=0.005")
 
 
-def _configs(args):
+def _configs(args, spec: str):
+    """(SimConfig, ActuatorConfig or None, the validated controller section) from --config/--set."""
     from eco_mpc.actuator import ActuatorConfig
+    from eco_mpc.registry import controller_settings
     from eco_mpc.simulator import SimConfig
 
     values = load_run_sections(args.config, args.set)
     sim = build(SimConfig, values.get("sim"), "sim")
     actuator = build(ActuatorConfig, values["actuator"], "actuator") if "actuator" in values else None
-    return sim, actuator, values.get("controller") or {}
+    options = values.get("controller") or {}
+    controller_settings(spec, options)
+    return sim, actuator, options
 
 
-def _print_summary(summary: dict, as_json: bool) -> None:
-    keys = ("controller", "fell", "fall_reason", "duration_s", "sim_time_s", "mean_speed_mps", "lateral_drift_m",
-            "yaw_drift_deg", "mech_power_w", "positive_power_w", "motor_power_w", "cot", "energy_per_m_j",
-            "base_height_m", "steps", "qp_failures", "wbc_tick_ms", "real_time_factor", "mass_kg", "seed")
-    for k in keys:
-        if k in summary and summary[k] is not None:
-            v = summary[k]
-            print(f"  {k:18s} {v:.4g}" if isinstance(v, float) else f"  {k:18s} {v}")
-    if as_json:
-        print(dumps(summary))
+def _check_duration(duration: float) -> None:
+    if not (0.0 < duration <= 3600.0):
+        raise ConfigError(f"--duration {duration:g} s must be in (0, 3600]")
+
+
+def _quiet_stdout(args):
+    """With --json, whatever a library prints during the run goes to stderr, off the JSON line."""
+    import contextlib
+
+    from eco_mpc.report import library_output_to_stderr
+
+    return library_output_to_stderr() if args.json else contextlib.nullcontext()
+
+
+def _finish(command: str, result, args) -> int:
+    """Print the summary (and the JSON line last); the exit code says whether the robot fell."""
+    from eco_mpc.report import summary_lines
+
+    for line in summary_lines(result.summary):
+        print(line)
+    if args.json:
+        print(dumps(result.summary))
+    s = result.summary
+    if s.get("fell"):
+        print(f"eco-mpc {command}: the robot fell ({s.get('fall_reason')}) at {s.get('fall_time_s') or 0.0:.3f} s: "
+              f"exit code {EXIT_FELL}", file=sys.stderr)
+        return EXIT_FELL
+    return EXIT_OK
 
 
 def cmd_stand(args) -> int:
-    from eco_mpc.registry import StandConfig, make_controller
+    from eco_mpc.outputs import check_run_dir
+    from eco_mpc.registry import make_controller
     from eco_mpc.runner import run_controller
 
-    sim, actuator, ctrl_values = _configs(args)
-    stand = build(StandConfig, ctrl_values, "controller")
-    controller = make_controller("stand", stand_config=stand)  # the pose is needed below too
-    result = run_controller(controller, args.duration, seed=args.seed, pose=stand.pose, sim_config=sim,
-                            actuator_config=actuator)
+    _check_duration(args.duration)
+    check_run_dir(args.out, args.overwrite)
+    sim, actuator, ctrl_values = _configs(args, "stand")
+    controller = make_controller("stand", **ctrl_values)
+    with _quiet_stdout(args):
+        result = run_controller(controller, args.duration, seed=args.seed, sim_config=sim, actuator_config=actuator)
     if args.out:
         result.save(args.out)
     print(f"eco-mpc stand: {args.duration:g} s, seed {args.seed}")
-    _print_summary(result.summary, args.json)
-    return 0
+    return _finish("stand", result, args)
 
 
 def cmd_walk(args) -> int:
-    from eco_mpc.registry import make_controller, start_pose
+    from eco_mpc.outputs import check_run_dir
+    from eco_mpc.registry import make_controller
+    from eco_mpc.report import command_tracking
     from eco_mpc.runner import CommandEvent, run_controller
     from eco_mpc.walk_checks import check_command
 
-    sim, actuator, ctrl_values = _configs(args)
+    _check_duration(args.duration)
     check_command(args.speed, args.vy, args.yaw_rate)
+    if args.window_start < 0:
+        raise ConfigError(f"--window-start {args.window_start:g} s must be >= 0")
+    check_run_dir(args.out, args.overwrite)
     spec = args.controller
-    options = dict(ctrl_values)
     if spec == "policy":
         if not args.policy:
             raise ConfigError("--controller policy needs --policy PATH")
         spec = f"policy:{args.policy}"
+    elif args.policy:
+        raise ConfigError(f"--policy is for --controller policy, not {args.controller!r}")
+    sim, actuator, options = _configs(args, spec)
     controller = make_controller(spec, **options)
     commands = [CommandEvent(0.0, args.speed, args.vy, args.yaw_rate)]
+    window = min(args.window_start, args.duration / 2)
     viewer = None
     if args.viz:
         from eco_mpc.viz import LiveViewer
 
         viewer = LiveViewer()
     try:
-        result = run_controller(controller, args.duration, seed=args.seed, pose=start_pose(controller),
-                                sim_config=sim, actuator_config=actuator, commands=commands,
-                                window_start_s=min(args.window_start, args.duration / 2),
-                                on_step=viewer.on_step if viewer else None)
+        with _quiet_stdout(args):
+            result = run_controller(controller, args.duration, seed=args.seed, sim_config=sim,
+                                    actuator_config=actuator, commands=commands, window_start_s=window,
+                                    on_step=viewer.on_step if viewer else None)
     finally:
         if viewer is not None:
             viewer.close()
-    result.summary["command"] = {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate}
+    s = result.summary
+    s["command"] = {"vx": args.speed, "vy": args.vy, "yaw_rate": args.yaw_rate}
+    s["window_clamped_from_s"] = args.window_start if window < args.window_start else None
+    s.update(command_tracking(result.trajectory, window))
     if args.out:
         result.save(args.out)
         extra = getattr(controller, "save_plan", None)
@@ -93,8 +136,7 @@ def cmd_walk(args) -> int:
             extra(args.out, result.trajectory)
     print(f"eco-mpc walk: controller {args.controller}, vx {args.speed:g} m/s, vy {args.vy:g} m/s, "
           f"yaw rate {args.yaw_rate:g} rad/s, {args.duration:g} s, seed {args.seed}")
-    _print_summary(result.summary, args.json)
-    return 0
+    return _finish("walk", result, args)
 
 
 def cmd_policy_info(args) -> int:
@@ -106,23 +148,68 @@ def cmd_policy_info(args) -> int:
     return 0
 
 
+def cmd_policy_export(args) -> int:
+    from eco_mpc.outputs import check_file_out
+    from rl_bridge.exporters import export_policy
+    from rl_bridge.policies import detect_format
+
+    suffixes = (".onnx",) if args.format == "onnx" else (".pt", ".jit")
+    detect_format(args.path)  # a missing or unreadable input is refused before anything is written
+    out = check_file_out(args.out, suffixes, "--out", overwrite=args.overwrite)
+    report = export_policy(args.path, args.format, out)
+    print(f"eco-mpc policy export: {args.path} -> {report['out']} ({args.format}); actions equal to the "
+          f"checkpoint's within {report['max_abs_diff']:.2g} (limit 1e-05) on {report['samples']} observations")
+    return 0
+
+
+def cmd_config_show(args) -> int:
+    from eco_mpc.config_show import show
+
+    print(show(controller=args.controller, section=args.section, algo=args.algo, config_path=args.config,
+               overrides=args.set, as_json=args.json))
+    return 0
+
+
+class _VersionAction(argparse.Action):
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(version_text())
+        parser.exit()
+
+
+def version_text() -> str:
+    """'eco-mpc 0.1.0' and the versions of Python and of the key dependencies (absent ones left out)."""
+    from eco_mpc.provenance import package_versions
+
+    v = package_versions()
+    head = f"eco-mpc {v.pop('eco_mpc', 'unknown')}"
+    return head + "\n" + "\n".join(f"  {k:12s} {val}" for k, val in v.items())
+
+
+EPILOG = ("exit codes: 0 done; 2 bad argument, config value, input or output path (nothing simulated); "
+          "3 stand/walk: the robot fell; 130 interrupted. `eco-mpc config show` lists every config field.")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="eco-mpc", description="BRUCE control lab: MPC walking, learned "
-                                     "policies, energy and push-recovery benchmarks in MuJoCo.")
+    parser = command_parser_class()(prog="eco-mpc", description="BRUCE control lab: MPC walking, learned "
+                                    "policies, energy and push-recovery benchmarks in MuJoCo.", epilog=EPILOG)
+    parser.add_argument("--version", action=_VersionAction, help="package and key dependency versions")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("stand", help="hold the vendor stance by joint PD")
+    p = sub.add_parser("stand", help="hold the vendor stance by joint PD", epilog=EPILOG)
     _add_run_options(p, 10.0)
     p.set_defaults(func=cmd_stand)
 
-    p = sub.add_parser("walk", help="walk with a controller at a velocity command")
-    p.add_argument("--controller", default="mpc", help="mpc | policy | stand")
+    p = sub.add_parser("walk", help="walk with a controller at a velocity command", epilog=EPILOG)
+    p.add_argument("--controller", default="mpc", help="mpc | policy | stand | py:MODULE:FACTORY")
     p.add_argument("--policy", default=None, help="policy file (ECO/rsl_rl checkpoint, TorchScript, ONNX)")
-    p.add_argument("--speed", type=float, default=0.1, help="forward speed command vx (m/s)")
-    p.add_argument("--vy", type=float, default=0.0, help="lateral speed command (m/s)")
-    p.add_argument("--yaw-rate", type=float, default=0.0, help="yaw rate command (rad/s)")
+    p.add_argument("--speed", type=float, default=0.1, help="forward speed command vx, m/s in [-0.3, 0.3]")
+    p.add_argument("--vy", type=float, default=0.0, help="lateral speed command, m/s in [-0.15, 0.15]")
+    p.add_argument("--yaw-rate", type=float, default=0.0, help="yaw rate command, rad/s in [-0.6, 0.6]")
     p.add_argument("--window-start", type=float, default=5.0,
-                   help="speed and power are averaged from this time to the end (s)")
+                   help="speed and power are averaged from this time to the end, s (at most half the run)")
     p.add_argument("--viz", action="store_true", help="stream the run to meshcat")
     _add_run_options(p, 10.0)
     p.set_defaults(func=cmd_walk)
@@ -131,11 +218,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_view_parser(sub)
 
-    p = sub.add_parser("policy", help="inspect learned policies")
+    p = sub.add_parser("policy", help="inspect and export learned policies")
     psub = p.add_subparsers(dest="policy_command", required=True)
     pi = psub.add_parser("info", help="format, layer sizes, observation spec and action size")
     pi.add_argument("path")
     pi.set_defaults(func=cmd_policy_info)
+    pe = psub.add_parser("export", help="a training checkpoint's actor as ONNX or TorchScript, checked to "
+                                        "give the same actions within 1e-5")
+    pe.add_argument("path", metavar="FILE", help="training checkpoint (.pt)")
+    pe.add_argument("--format", choices=("onnx", "torchscript"), required=True)
+    pe.add_argument("--out", required=True, metavar="PATH", help="file to write (.onnx, or .pt/.jit)")
+    pe.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    pe.set_defaults(func=cmd_policy_export)
+
+    p = sub.add_parser("config", help="every config field with its default, unit and range")
+    csub = p.add_subparsers(dest="config_command", required=True)
+    cs = csub.add_parser("show", help="print every field of every section (or one controller's, one section's)")
+    cs.add_argument("--controller", default=None, help="stand | mpc | policy: only this controller's section")
+    cs.add_argument("--section", default=None, help="only this section, e.g. sim, controller, env.randomization")
+    cs.add_argument("--algo", default="ppo_lag", help="the training algorithm whose settings the algorithm "
+                                                     "section shows")
+    cs.add_argument("--json", action="store_true", help="one JSON list of fields instead of the table")
+    add_config_options(cs, RUN_SECTIONS + ("env", "algorithm", "runner", "view"), "sim.gyro_noise=0.01")
+    cs.set_defaults(func=cmd_config_show)
 
     from eco_mpc.bench.cli import add_bench_commands
 
@@ -151,14 +256,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def error_message(exc: BaseException) -> str:
+    """An exception as one line for the user (a KeyError without its quotes)."""
+    if isinstance(exc, KeyError) and exc.args:
+        return str(exc.args[0])
+    return str(exc) or type(exc).__name__
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, ValueError, KeyError, FileNotFoundError, ImportError) as exc:
-        print(f"eco-mpc: error: {exc}", file=sys.stderr)
-        return 2
+    except (ConfigError, ValueError, KeyError, OSError, ImportError) as exc:
+        print(f"eco-mpc: error: {error_message(exc)}", file=sys.stderr)
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from models.actuation import joint_to_motor_torque, joint_to_motor_velocity
 from models.bruce_data import MOTOR_TORQUE_CONSTANT, N_LEG
 
 GRAVITY = 9.81
-MIN_TRANSPORT_SPEED = 0.01  # m/s
+MIN_TRANSPORT_SPEED = 0.02  # m/s: below it CoT and J/m are not reported
 
 
 def power_terms(tau_legs: np.ndarray, qdot_legs: np.ndarray, winding_resistance: float) -> np.ndarray:

@@ -21,6 +21,7 @@ from eco_mpc.falls import detect_fall
 from eco_mpc.provenance import dumps, package_versions
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from eco_mpc.state import RobotState
+from models.bruce_data import JOINT_NAMES
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,8 @@ class RunResult:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         tmp = out / ".trajectory.tmp.npz"
-        np.savez_compressed(tmp, **self.trajectory)
+        # joint_names: the order of q, qdot and tau (docs/outputs.md)
+        np.savez_compressed(tmp, joint_names=np.array(JOINT_NAMES), **self.trajectory)
         os.replace(tmp, out / "trajectory.npz")
         tmp = out / ".summary.json.tmp"
         tmp.write_text(json.dumps(json.loads(dumps(self.summary)), indent=2) + "\n")
@@ -63,13 +65,15 @@ def _wrap_angle(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
-def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.ndarray = "vendor_stance",
+def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.ndarray | None = None,
                    sim_config: SimConfig | None = None, actuator_config: ActuatorConfig | None = None,
                    commands: list[CommandEvent] | None = None, pushes: list[Push] | None = None,
                    window_start_s: float = 0.0, stop_on_fall: bool = True, record: bool = True,
                    winding_resistance: float = 0.2, on_step=None, push_triggers=None) -> RunResult:
     """Run ``controller`` for ``duration_s`` seconds of simulated time at 1 kHz.
 
+    ``pose`` (a name in models.POSES or 16 joint values) defaults to the controller's own
+    ``start_pose`` (a policy starts from its training pose), else the vendor stance.
     Power, speed and CoT are averaged over [window_start_s, end]. A fall ends the run early when
     ``stop_on_fall`` (the summary says so). ``on_step(state)`` is called after each physics step
     (e.g. a live viewer). Each of ``push_triggers`` is called with every new state and returns the
@@ -82,6 +86,8 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
     if actuator_config is None:
         actuator_config = getattr(controller, "actuator_config", lambda: ActuatorConfig())()
     sim = Simulator(sim_config or SimConfig(), actuator_config)
+    if pose is None:
+        pose = getattr(controller, "start_pose", "vendor_stance")
     state = sim.reset(pose, seed)
     for p in pushes or []:
         sim.add_push(p)

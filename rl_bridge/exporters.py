@@ -6,6 +6,9 @@ optional observation normaliser, then the actor MLP, mapping (B, obs_dim) float3
 (Gemm + activation nodes, default opset 17, dynamic batch axis), which every onnxruntime since 1.12
 runs, including 1.32; it needs neither the deprecated TorchScript-based exporter nor onnxscript.
 Input name ``obs``, output name ``actions``.
+
+:func:`export_policy` (``eco-mpc policy export``) writes either format and checks that the written
+file gives the checkpoint's actions within :data:`rl_bridge.policies.RUNTIME_ATOL` (1e-5).
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rl_bridge.policies import RL_EXTRA_HINT, _import_torch, actor_module, load_checkpoint
+from rl_bridge.policies import (FORMAT_NAMES, RL_EXTRA_HINT, RUNTIME_ATOL, _import_torch, actor_module,
+                                detect_format, load_checkpoint)
 
 ONNX_OPSET = 17
 ONNX_IR_VERSION = 8  # the IR version that goes with opset 17
@@ -50,13 +54,24 @@ def export_onnx(checkpoint: Path | str | dict, out_path: Path | str, opset: int 
     """Write the actor of ``checkpoint`` as an ONNX file (input 'obs', output 'actions'); return its path."""
     if not (13 <= opset <= 21):
         raise ValueError(f"export_onnx: opset must be in [13, 21], got {opset}")
+    module, sizes, _, _ = _load_actor(checkpoint)
+    model = onnx_model(module, sizes, opset)
+    import onnx
+
+    out = Path(out_path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    onnx.save(model, str(out))
+    return out
+
+
+def onnx_model(module, sizes: list[int], opset: int = ONNX_OPSET):
+    """The ONNX ModelProto of an actor module (as :func:`rl_bridge.policies.actor_module` builds it)."""
     try:
         import onnx
         from onnx import TensorProto, helper, numpy_helper
     except ImportError as exc:
         raise ImportError(f"ONNX export needs the onnx package: {RL_EXTRA_HINT}") from exc
     torch = _import_torch()
-    module, sizes, _, _ = _load_actor(checkpoint)
 
     nodes, inits = [], []
     x = "obs"
@@ -96,7 +111,36 @@ def export_onnx(checkpoint: Path | str | dict, out_path: Path | str, opset: int 
     model = helper.make_model(graph, producer_name="eco-mpc", opset_imports=[helper.make_opsetid("", opset)])
     model.ir_version = ONNX_IR_VERSION
     onnx.checker.check_model(model)
+    return model
+
+
+EXPORT_FORMATS = ("onnx", "torchscript")
+
+
+def export_policy(checkpoint: Path | str, fmt: str, out_path: Path | str, samples: int = 256,
+                  seed: int = 0) -> dict:
+    """Export a checkpoint's actor as ``fmt`` ('onnx' or 'torchscript') to ``out_path`` and check the
+    file: its actions on ``samples`` random observations (uniform in +-5) must equal the checkpoint's
+    (torch) within RUNTIME_ATOL. A file that fails the check is removed. Returns {'out', 'format',
+    'max_abs_diff', 'samples', 'obs_dim', 'action_dim'}."""
+    from rl_bridge.policies import CheckpointPolicy, load_policy
+
+    if fmt not in EXPORT_FORMATS:
+        raise ValueError(f"--format {fmt!r}: choose from {', '.join(EXPORT_FORMATS)}")
+    src = Path(checkpoint)
+    kind = detect_format(src)
+    if kind != "checkpoint":
+        raise ValueError(f"{src} is {FORMAT_NAMES[kind]}; export starts from a training checkpoint (.pt saved "
+                         f"by eco-mpc train or rsl_rl)")
     out = Path(out_path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(model, str(out))
-    return out
+    reference = CheckpointPolicy(src, runtime="torch")
+    (export_onnx if fmt == "onnx" else export_torchscript)(src, out)
+    exported = load_policy(out, action_dim=None)
+    obs = np.random.default_rng(seed).uniform(-5.0, 5.0, (samples, reference.obs_dim))
+    diff = float(np.max(np.abs(exported(obs) - reference(obs))))
+    if not diff <= RUNTIME_ATOL:
+        out.unlink(missing_ok=True)
+        raise ValueError(f"the {fmt} export of {src} differs from the checkpoint by {diff:.3g} > "
+                         f"{RUNTIME_ATOL:g} in its actions; nothing was written")
+    return {"out": str(out), "format": fmt, "max_abs_diff": diff, "samples": samples,
+            "obs_dim": reference.obs_dim, "action_dim": reference.action_dim}

@@ -16,10 +16,19 @@ Every runtime is a :class:`Policy`: ``obs_dim``, ``action_dim``, ``format``, ``l
 (actor widths [in, hidden..., out] where known) and ``policy(obs) -> actions`` on a (obs_dim,) or
 (B, obs_dim) array. torch and onnxruntime belong to the ``[rl]`` extra and are imported only when a
 file needs them.
+
+Runtimes: a checkpoint runs on torch or, exported in memory to the same ONNX graph that
+:func:`rl_bridge.exporters.export_onnx` writes, on onnxruntime. ``runtime='auto'`` (the default)
+checks on load that both give the same actions within :data:`RUNTIME_ATOL` and keeps the faster one
+for single observations (the bench's case); the choice is remembered per file for the process and
+recorded in ``metadata['runtime']``. TorchScript runs on torch, ONNX on onnxruntime. Torch inference
+runs on :data:`INFERENCE_THREADS` thread: a policy-sized MLP is slower with a thread pool, and the
+pool would compete with the physics (and with other bench workers) for the cores.
 """
 
 from __future__ import annotations
 
+import time
 import warnings
 import zipfile
 from pathlib import Path
@@ -30,7 +39,14 @@ from rl_bridge.observations import ObservationSpec, get_spec
 
 RL_EXTRA_HINT = "pip install 'eco-mpc[rl]'"
 FORMATS = ("checkpoint", "torchscript", "onnx")
+#: each format as a phrase for messages
+FORMAT_NAMES = {"checkpoint": "a torch checkpoint", "torchscript": "a TorchScript file", "onnx": "an ONNX file"}
 NORMALIZER_EPS = 1e-2  # rsl_rl's EmpiricalNormalization default
+RUNTIMES = ("auto", "torch", "onnxruntime")
+RUNTIME_ATOL = 1e-5  # largest action difference allowed between two runtimes of one policy
+INFERENCE_THREADS = 1
+#: runtime chosen by 'auto' per (file, size, mtime), so that every load in a process agrees
+_AUTO_CHOICE: dict[tuple, str] = {}
 
 
 def _import_torch():
@@ -39,6 +55,19 @@ def _import_torch():
     except ImportError as exc:
         raise ImportError(f"running a PyTorch policy needs torch: {RL_EXTRA_HINT}") from exc
     return torch
+
+
+def inference_threads(torch) -> None:
+    """One torch thread for inference in this process (see the module docstring)."""
+    if torch.get_num_threads() != INFERENCE_THREADS:
+        torch.set_num_threads(INFERENCE_THREADS)
+
+
+def _check_runtime(runtime: str, allowed: tuple, what: str) -> None:
+    if runtime not in RUNTIMES:
+        raise ValueError(f"unknown policy runtime {runtime!r}; choose from {RUNTIMES}")
+    if runtime != "auto" and runtime not in allowed:
+        raise ValueError(f"{what} runs on {' or '.join(allowed)} only, not on {runtime}")
 
 
 def _import_onnxruntime():
@@ -179,16 +208,25 @@ def load_checkpoint(path: Path | str):
     try:
         return torch.load(str(path), map_location="cpu", weights_only=True)
     except Exception as exc:  # the safe unpickler refuses arbitrary objects
-        raise ValueError(f"{path}: could not read it as a PyTorch checkpoint of tensors ({exc})") from exc
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if zipfile.is_zipfile(path) or _looks_like_zip(path):
+            raise ValueError(f"{path}: a damaged or truncated PyTorch checkpoint (torch.load: {first})") from exc
+        raise ValueError(f"{path}: could not read it as a PyTorch checkpoint of tensors ({first})") from exc
 
 
 class CheckpointPolicy(Policy):
-    """Actor mean of an rsl_rl / ECO checkpoint, evaluated with torch on the CPU."""
+    """Actor mean of an rsl_rl / ECO checkpoint, evaluated on the CPU by torch or onnxruntime.
+
+    ``runtime``: 'torch', 'onnxruntime' (the actor exported in memory to ONNX) or 'auto' (both are
+    checked to agree within RUNTIME_ATOL and the faster for one observation is kept).
+    """
 
     format = "checkpoint"
 
-    def __init__(self, path: Path | str, ckpt: dict | None = None):
+    def __init__(self, path: Path | str, ckpt: dict | None = None, runtime: str = "auto"):
+        _check_runtime(runtime, ("torch", "onnxruntime"), "a checkpoint")
         torch = _import_torch()
+        inference_threads(torch)
         path = Path(path)
         ckpt = load_checkpoint(path) if ckpt is None else ckpt
         self.module, sizes, activation, normalized = actor_module(ckpt, path)
@@ -206,10 +244,70 @@ class CheckpointPolicy(Policy):
             meta["std"] = std.astype(float).tolist()
         super().__init__(sizes[0], sizes[-1], sizes, path, meta)
         self._torch = torch
+        self._session = None
+        self.runtime = "torch"
+        if runtime != "torch":
+            self._choose_runtime(runtime, sizes)
+        self.metadata["runtime"] = self.runtime
 
-    def _run(self, batch):
+    def _run_torch(self, batch):
         with self._torch.inference_mode():
             return self.module(self._torch.from_numpy(np.ascontiguousarray(batch))).numpy()
+
+    def _run(self, batch):
+        if self._session is not None:
+            return self._session.run(None, {"obs": np.ascontiguousarray(batch, dtype=np.float32)})[0]
+        return self._run_torch(batch)
+
+    def _choose_runtime(self, runtime: str, sizes: list[int]) -> None:
+        key = _file_key(self.path) if self.path is not None else None
+        try:
+            from rl_bridge.exporters import onnx_model
+
+            session = _ort_session(onnx_model(self.module, sizes).SerializeToString(), "in-memory export")
+        except ImportError:
+            if runtime == "onnxruntime":
+                raise
+            return
+        probe = np.random.default_rng(0).uniform(-5.0, 5.0, (16, sizes[0])).astype(np.float32)
+        run_ort = lambda b: session.run(None, {"obs": b})[0]  # noqa: E731
+        diff = float(np.max(np.abs(run_ort(probe) - self._run_torch(probe))))
+        self.metadata["runtime_max_diff"] = diff
+        if runtime == "onnxruntime":
+            self._session, self.runtime = session, "onnxruntime"
+            return
+        if diff > RUNTIME_ATOL:
+            return  # keep the reference runtime
+        choice = _AUTO_CHOICE.get(key) if key is not None else None
+        if choice is None:
+            one = probe[:1]
+            t_torch = _seconds_per_call(self._run_torch, one)
+            t_ort = _seconds_per_call(run_ort, one)
+            choice = "onnxruntime" if t_ort < t_torch else "torch"
+            self.metadata["runtime_us_per_call"] = {"torch": round(1e6 * t_torch, 1),
+                                                    "onnxruntime": round(1e6 * t_ort, 1)}
+            if key is not None:
+                _AUTO_CHOICE[key] = choice
+        if choice == "onnxruntime":
+            self._session, self.runtime = session, "onnxruntime"
+
+
+def _file_key(path: Path) -> tuple:
+    st = path.stat()
+    return (str(path.resolve()), st.st_size, st.st_mtime_ns)
+
+
+def _seconds_per_call(fn, x, calls: int = 50, repeats: int = 3) -> float:
+    """Best of ``repeats`` mean wall times of ``calls`` calls of fn(x), after a warm-up."""
+    for _ in range(5):
+        fn(x)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn(x)
+        best = min(best, (time.perf_counter() - t0) / calls)
+    return best
 
 
 # --- TorchScript ---------------------------------------------------------------------------------
@@ -219,8 +317,10 @@ class TorchScriptPolicy(Policy):
 
     format = "torchscript"
 
-    def __init__(self, path: Path | str, obs_dim: int | None = None):
+    def __init__(self, path: Path | str, obs_dim: int | None = None, runtime: str = "auto"):
+        _check_runtime(runtime, ("torch",), "a TorchScript file")
         torch = _import_torch()
+        inference_threads(torch)
         path = Path(path)
         with warnings.catch_warnings():
             # deprecated in torch, still the format legged_gym / humanoid-gym policies ship in
@@ -236,7 +336,8 @@ class TorchScriptPolicy(Policy):
                 raise ValueError(f"{path}: cannot tell the input size of this TorchScript module; pass obs_dim")
             obs_dim = sizes[0]
         probe = self._forward(np.zeros((1, obs_dim), dtype=np.float32))
-        super().__init__(obs_dim, probe.shape[-1], sizes, path)
+        super().__init__(obs_dim, probe.shape[-1], sizes, path, {"runtime": "torch"})
+        self.runtime = "torch"
 
     def _forward(self, batch):
         with self._torch.inference_mode():
@@ -275,22 +376,30 @@ def _onnx_layer_sizes(path: Path) -> list[int] | None:
     return sizes or None
 
 
+def _ort_session(source, name):
+    """An onnxruntime CPU session on one thread for a path or serialized model bytes."""
+    ort = _import_onnxruntime()
+    opts = ort.SessionOptions()
+    # policies are small: one thread avoids fighting the physics loop for cores
+    opts.intra_op_num_threads = INFERENCE_THREADS
+    opts.inter_op_num_threads = INFERENCE_THREADS
+    try:
+        return ort.InferenceSession(source, opts, providers=["CPUExecutionProvider"])
+    except Exception as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(f"{name}: onnxruntime could not load it as an ONNX model ({first})") from exc
+
+
 class OnnxPolicy(Policy):
     """An ONNX graph run by onnxruntime on the CPU; the first input is the observation."""
 
     format = "onnx"
 
-    def __init__(self, path: Path | str, obs_dim: int | None = None):
-        ort = _import_onnxruntime()
+    def __init__(self, path: Path | str, obs_dim: int | None = None, runtime: str = "auto"):
+        _check_runtime(runtime, ("onnxruntime",), "an ONNX file")
         path = Path(path)
-        opts = ort.SessionOptions()
-        # policies are small: one thread avoids fighting the physics loop for cores
-        opts.intra_op_num_threads = 1
-        opts.inter_op_num_threads = 1
-        try:
-            self.session = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
-        except Exception as exc:
-            raise ValueError(f"{path}: onnxruntime could not load it as an ONNX model ({exc})") from exc
+        self.session = _ort_session(str(path), path)
+        self.runtime = "onnxruntime"
         inp = self.session.get_inputs()[0]
         self._input_name = inp.name
         shape = list(inp.shape)
@@ -301,7 +410,7 @@ class OnnxPolicy(Policy):
             obs_dim = shape[-1]
         probe = self._forward(np.zeros((1, obs_dim), dtype=np.float32))
         super().__init__(obs_dim, probe.shape[-1], _onnx_layer_sizes(path), path,
-                         {"input_name": inp.name})
+                         {"input_name": inp.name, "runtime": "onnxruntime"})
 
     def _forward(self, batch):
         if self._fixed_batch is not None and batch.shape[0] != self._fixed_batch:
@@ -316,20 +425,48 @@ class OnnxPolicy(Policy):
 
 # --- detection and loading -----------------------------------------------------------------------
 
-def detect_format(path: Path | str) -> str:
-    """'checkpoint', 'torchscript' or 'onnx' from the file's content (then its suffix)."""
+def _looks_like_zip(path: Path) -> bool:
+    with open(path, "rb") as fh:
+        return fh.read(4) == b"PK\x03\x04"
+
+
+def check_policy_path(path: Path | str) -> Path:
+    """``path`` as a Path if it is a file; FileNotFoundError / IsADirectoryError saying what to give."""
     path = Path(path)
+    if path.is_dir():
+        files = sorted(p.name for p in path.iterdir() if p.suffix in (".pt", ".onnx", ".jit"))
+        hint = ""
+        if files:
+            pick = "latest.pt" if "latest.pt" in files else files[-1]
+            hint = f"; e.g. {path / pick} ({len(files)} policy files there)"
+        raise IsADirectoryError(f"policy path {path} is a directory, not a policy file (a checkpoint .pt, "
+                                f"TorchScript .pt/.jit or ONNX .onnx){hint}")
     if not path.is_file():
         raise FileNotFoundError(f"policy file not found: {path}")
+    return path
+
+
+def detect_format(path: Path | str) -> str:
+    """'checkpoint', 'torchscript' or 'onnx' from the file's content (then its suffix)."""
+    path = check_policy_path(path)
+    if path.stat().st_size == 0:
+        raise ValueError(f"{path}: the file is empty; expected a policy (a torch checkpoint .pt, a TorchScript "
+                         f"file or an ONNX file)")
     if zipfile.is_zipfile(path):
-        with zipfile.ZipFile(path) as zf:
-            names = zf.namelist()
+        try:
+            with zipfile.ZipFile(path) as zf:
+                names = zf.namelist()
+        except zipfile.BadZipFile as exc:
+            raise ValueError(f"{path}: a damaged zip archive, not a readable torch file ({exc})") from exc
         # torch.jit.save writes the module's code and constants; torch.save only data.pkl
         if any("/code/" in n or n.endswith("constants.pkl") for n in names):
             return "torchscript"
         if any(n.endswith("data.pkl") for n in names):
             return "checkpoint"
         raise ValueError(f"{path}: a zip archive that is neither a torch checkpoint nor TorchScript")
+    if _looks_like_zip(path):
+        raise ValueError(f"{path}: a truncated or damaged torch file (it starts like torch.save's zip archive "
+                         f"but its directory cannot be read); copy or save it again")
     with open(path, "rb") as fh:
         head = fh.read(2)
     if head[:1] == b"\x80":  # a pickle (torch.save with the legacy serialisation)
@@ -342,28 +479,28 @@ def detect_format(path: Path | str) -> str:
 
 def load_policy(path: Path | str, *, format: str | None = None,
                 obs_spec: ObservationSpec | str | None = None, action_dim: int | None = 10,
-                obs_dim: int | None = None) -> Policy:
+                obs_dim: int | None = None, runtime: str = "auto") -> Policy:
     """Load a policy file as a :class:`Policy`.
 
     format: force 'checkpoint' | 'torchscript' | 'onnx' (default: detected from the file).
     obs_spec: if given, the policy's input size must equal the spec's ``obs_dim``.
     action_dim: required action size (10 leg joints); None skips the check.
     obs_dim: input size for TorchScript/ONNX files that do not reveal it.
-    Raises FileNotFoundError, KeyError (missing checkpoint keys), ValueError (unknown format, size
-    mismatches), ImportError (torch/onnxruntime missing).
+    runtime: 'auto' (default), 'torch' or 'onnxruntime'; see the module docstring.
+    Raises FileNotFoundError, IsADirectoryError, KeyError (missing checkpoint keys), ValueError
+    (unknown or damaged format, size mismatches, a runtime the format has not), ImportError
+    (torch/onnxruntime missing).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"policy file not found: {path}")
+    path = check_policy_path(path)
     fmt = detect_format(path) if format is None else format
     if fmt not in FORMATS:
         raise ValueError(f"unknown policy format {fmt!r}; choose from {FORMATS}")
     if fmt == "checkpoint":
-        policy: Policy = CheckpointPolicy(path)
+        policy: Policy = CheckpointPolicy(path, runtime=runtime)
     elif fmt == "torchscript":
-        policy = TorchScriptPolicy(path, obs_dim)
+        policy = TorchScriptPolicy(path, obs_dim, runtime=runtime)
     else:
-        policy = OnnxPolicy(path, obs_dim)
+        policy = OnnxPolicy(path, obs_dim, runtime=runtime)
     if obs_spec is not None:
         check_obs_size(policy, obs_spec)
     if action_dim is not None and policy.action_dim != action_dim:

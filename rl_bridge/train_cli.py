@@ -12,6 +12,15 @@ mean power). Both numbers are written to ``config.json``.
 ``train-search`` runs independent trainings, one per energy limit, in a local process pool (or a
 Dask LocalCluster on 127.0.0.1 with ``--backend dask``), then picks the smallest limit whose final
 normalized episode length reaches ``--target`` (0.9), the paper's linear threshold search.
+
+Configuration: the flags set the common fields; ``--config FILE.yaml`` (sections ``env``,
+``algorithm``, ``runner``) and ``--set section.field=value`` reach every field on top of them, the
+domain randomization included (``--set env.randomization.friction=[0.5,1.5]``); a field given both by
+a flag and by the file or ``--set`` is refused. Everything is validated before the environment is
+built. ``eco-mpc config show --section env`` lists the fields.
+
+Library log lines printed while training (MuJoCo Warp's module loads, for one) go to stderr; stdout
+carries only the final JSON line.
 """
 
 from __future__ import annotations
@@ -25,7 +34,8 @@ import sys
 import threading
 from pathlib import Path
 
-from eco_mpc.config import number_list
+from eco_mpc.config import (TRAIN_SECTIONS, ConfigError, add_config_options, build, check_flag_conflicts,
+                            load_sections, number_list)
 from eco_mpc.provenance import package_versions
 from rl_bridge.env.config import BACKENDS, REWARD_PRESETS
 
@@ -47,8 +57,8 @@ def _range(text: str) -> tuple[float, float]:
 
 
 def _add_training_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--algo", choices=ALGO_NAMES, default="ppo_lag", help="learning algorithm (default ppo_lag, ECO)")
-    p.add_argument("--mirror-limit", type=float, default=0.05, help="mirror cost threshold b2 (default 0.05)")
+    p.add_argument("--algo", choices=ALGO_NAMES, default="ppo_lag", help="learning algorithm (ppo_lag: ECO)")
+    p.add_argument("--mirror-limit", type=float, default=0.05, help="mirror cost threshold b2")
     p.add_argument("--cost-estimate", choices=("per_step", "episodic_sum", "discounted"), default="per_step",
                    help="how the algorithm measures J_C; the energy limit is converted to match")
     p.add_argument("--envs", type=int, default=64, help="parallel environments")
@@ -83,8 +93,24 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--critic-hidden", type=_int_list, default=(768, 256, 128))
     p.add_argument("--save-interval", type=int, default=50, help="checkpoint every N iterations")
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
-    p.add_argument("--physics-threads", type=int, default=2, help="threads stepping MuJoCo (default 2)")
+    p.add_argument("--physics-threads", type=int, default=2, help="threads stepping MuJoCo")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--overwrite", action="store_true", help="replace the run (or search) already in --out")
+    add_config_options(p, TRAIN_SECTIONS, "env.randomization.friction=[0.5,1.5]")
+    p.set_defaults(flag_defaults={d: p.get_default(d) for d in FLAG_FIELDS})
+
+
+#: flags that are shorthands for config fields (a field may not be given by both)
+FLAG_FIELDS = {
+    "envs": "env.num_envs", "episode_s": "env.episode_s", "seed": "env.seed",
+    "physics_threads": "env.physics_threads", "physics_backend": "env.backend",
+    "physics_device": "env.physics_device", "cuda_graph": "env.cuda_graph", "vx": "env.commands.vx",
+    "vy": "env.commands.vy", "yaw_rate": "env.commands.yaw_rate", "learning_rate": "algorithm.ppo.learning_rate",
+    "mirror_limit": "algorithm.mirror.limit", "multiplier": "algorithm.multiplier.kind",
+    "multiplier_lr": "algorithm.multiplier.lr", "energy_weight": "algorithm.shaping.cost_weights",
+    "steps_per_env": "runner.num_steps_per_env", "save_interval": "runner.save_interval",
+    "actor_hidden": "runner.actor_hidden", "critic_hidden": "runner.critic_hidden", "device": "runner.device",
+}
 
 
 def add_train_commands(subparsers) -> None:
@@ -100,8 +126,8 @@ def add_train_commands(subparsers) -> None:
     s = subparsers.add_parser("train-search", help="linear search over energy limits (parallel trainings)")
     _add_training_options(s)
     s.add_argument("--energy-limits", type=_float_list, default=(20.0, 40.0, 60.0, 80.0, 100.0),
-                   help="candidate limits, J per episode (default 20,40,60,80,100)")
-    s.add_argument("--target", type=float, default=0.9, help="normalized episode length to reach (default 0.9)")
+                   help="candidate limits, J per episode")
+    s.add_argument("--target", type=float, default=0.9, help="normalized episode length to reach")
     s.add_argument("--workers", type=int, default=2, help="trainings run at once")
     s.add_argument("--backend", choices=("pool", "dask"), default="pool",
                    help="local process pool, or a Dask LocalCluster on 127.0.0.1 (the [dist] extra)")
@@ -111,38 +137,144 @@ def add_train_commands(subparsers) -> None:
 
 # --- building a run ----------------------------------------------------------------------------------
 
-def build_env_config(args):
+def config_values(args) -> dict:
+    """The env / algorithm / runner sections of --config and --set (checked against the flags)."""
+    values = load_sections(getattr(args, "config", None), getattr(args, "set", None) or [], TRAIN_SECTIONS)
+    check_flag_conflicts(values, args, FLAG_FIELDS, getattr(args, "flag_defaults", {}))
+    return values
+
+
+def build_env_config(args, values: dict | None = None):
     from rl_bridge.env import CommandConfig, EnvConfig, fixed_randomization, no_disturbances
     from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig, reward_preset
 
-    return EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
-                     physics_threads=args.physics_threads, backend=args.physics_backend,
-                     physics_device=args.physics_device, cuda_graph=args.cuda_graph,
-                     randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
-                     disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
-                     commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate),
-                     rewards=reward_preset(args.rewards))
+    try:
+        base = EnvConfig(num_envs=args.envs, episode_s=args.episode_s, seed=args.seed, randomize=not args.no_randomize,
+                         physics_threads=args.physics_threads, backend=args.physics_backend,
+                         physics_device=args.physics_device, cuda_graph=args.cuda_graph,
+                         randomization=fixed_randomization() if args.no_randomize else RandomizationConfig(),
+                         disturbances=no_disturbances() if args.no_disturbances else DisturbanceConfig(),
+                         commands=CommandConfig(vx=args.vx, vy=args.vy, yaw_rate=args.yaw_rate),
+                         rewards=reward_preset(args.rewards))
+    except ValueError as exc:
+        raise ConfigError(f"env: {exc}") from exc
+    return build(EnvConfig, (values or {}).get("env"), "env", base=base)
 
 
-def build_algorithm_config(args, episode_steps: int):
+def build_algorithm_config(args, episode_steps: int, values: dict | None = None):
     """The algorithm config of a run and the energy limit in the estimate's units."""
     import dataclasses
 
     from rl_bridge.algorithms import default_config
-    from rl_bridge.algorithms.config import PPOConfig, ShapingConfig
+    from rl_bridge.algorithms.config import AlgorithmConfig, PPOConfig, ShapingConfig
     from rl_bridge.env.costs import COST_NAMES, energy_limit_for_estimate
 
     base = default_config(args.algo)
     limit = energy_limit_for_estimate(args.energy_limit, args.cost_estimate, episode_steps, base.costs.gamma_c)
-    parts = {"ppo": PPOConfig(learning_rate=args.learning_rate, seed=args.seed),
-             "costs": dataclasses.replace(base.costs, names=COST_NAMES, limits=(limit,), estimate=args.cost_estimate)}
-    if base.mirror.mode != "off":
-        parts["mirror"] = dataclasses.replace(base.mirror, limit=args.mirror_limit)
-    kind = args.multiplier or base.multiplier.kind
-    parts["multiplier"] = dataclasses.replace(base.multiplier, kind=kind, lr=args.multiplier_lr)
-    if args.algo == "ppo_shaped":
-        parts["shaping"] = ShapingConfig(cost_weights=(args.energy_weight,))
-    return default_config(args.algo, **parts), limit
+    try:
+        parts = {"ppo": PPOConfig(learning_rate=args.learning_rate, seed=args.seed),
+                 "costs": dataclasses.replace(base.costs, names=COST_NAMES, limits=(limit,),
+                                              estimate=args.cost_estimate)}
+        if base.mirror.mode != "off":
+            parts["mirror"] = dataclasses.replace(base.mirror, limit=args.mirror_limit)
+        kind = args.multiplier or base.multiplier.kind
+        parts["multiplier"] = dataclasses.replace(base.multiplier, kind=kind, lr=args.multiplier_lr)
+        if args.algo == "ppo_shaped":
+            parts["shaping"] = ShapingConfig(cost_weights=(args.energy_weight,))
+        cfg = default_config(args.algo, **parts)
+    except ValueError as exc:
+        raise ConfigError(f"algorithm: {exc}") from exc
+    return build(AlgorithmConfig, (values or {}).get("algorithm"), "algorithm", base=cfg), limit
+
+
+def build_runner_config(args, out: Path, values: dict | None = None):
+    from rl_bridge.runners import RunnerConfig
+
+    try:
+        base = RunnerConfig(num_steps_per_env=args.steps_per_env, save_interval=args.save_interval,
+                            out_dir=str(out), device=args.device, progress=not args.no_progress,
+                            actor_hidden=args.actor_hidden, critic_hidden=args.critic_hidden)
+    except ValueError as exc:
+        raise ConfigError(f"runner: {exc}") from exc
+    runner = (values or {}).get("runner") or {}
+    owned = sorted({"out_dir", "progress"} & set(runner))
+    if owned:
+        raise ConfigError(f"runner.{owned[0]} is set by the command line (--out, --no-progress), not by a config")
+    return build(RunnerConfig, runner, "runner", base=base)
+
+
+def check_resume(path, algo: str) -> None:
+    """Refuse, before anything is built, a --resume file that is not a training checkpoint of --algo."""
+    from rl_bridge.policies import FORMAT_NAMES, detect_format, load_checkpoint
+
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"--resume: no checkpoint at {p}")
+    try:
+        kind = detect_format(p)
+        state = load_checkpoint(p) if kind == "checkpoint" else None
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"--resume: {exc}") from None
+    if kind != "checkpoint":
+        raise ConfigError(f"--resume {p} is {FORMAT_NAMES[kind]} (an exported policy); training resumes from a "
+                          f"training checkpoint: latest.pt or model_NNNN.pt of an eco-mpc train run")
+    missing = [k for k in ("model_state_dict", "optimizer_state_dict", "algorithm") if k not in state] \
+        if isinstance(state, dict) else ["model_state_dict"]
+    if missing:
+        raise ConfigError(f"--resume {p} is not a training checkpoint of eco-mpc train (it lacks "
+                          f"{', '.join(missing)}); a policy-only checkpoint can be walked, not resumed")
+    if state["algorithm"] != algo:
+        raise ConfigError(f"--resume {p} was trained with --algo {state['algorithm']}; this run asks for "
+                          f"--algo {algo}")
+
+
+def check_resume_sizes(path, actor_critic) -> None:
+    """The checkpoint's networks must be the sizes this run builds; the error names both and the flag."""
+    from rl_bridge.networks import linear_sizes
+    from rl_bridge.policies import load_checkpoint
+
+    saved = load_checkpoint(path)["model_state_dict"]
+    built = actor_critic.state_dict()
+    for head, flag in (("actor", "--actor-hidden"), ("critic", "--critic-hidden"), ("cost_critic", "--critic-hidden")):
+        has_saved = any(k.startswith(head + ".") for k in saved)
+        has_built = any(k.startswith(head + ".") for k in built)
+        if has_saved != has_built:
+            raise ConfigError(f"--resume {path}: the checkpoint {'has' if has_saved else 'has no'} {head} "
+                              f"network, this run {'builds' if has_built else 'builds none'}")
+        if not has_saved:
+            continue
+        a, b = linear_sizes(saved, head), linear_sizes(built, head)
+        if a != b:
+            hint = ",".join(str(v) for v in a[1:-1])
+            raise ConfigError(f"--resume {path}: the checkpoint's {head} has layers {a}, this run builds {b}; "
+                              f"pass {flag} {hint} (and the same observation and cost settings)")
+
+
+def check_train_out(args) -> Path:
+    """--out of a training: not a file; an earlier run only with --resume (continue) or --overwrite."""
+    from eco_mpc.outputs import TRAIN_FILES, check_run_dir, clear_run_files
+
+    out = check_run_dir(args.out, overwrite=bool(args.resume or args.overwrite), files=TRAIN_FILES)
+    if args.overwrite and not args.resume and out.is_dir():
+        clear_run_files(out, TRAIN_FILES)
+    return out
+
+
+def check_training(args):
+    """Every setting of a training checked before anything is built: (env, algorithm and runner
+    configs, the energy limit in the estimate's units). ConfigError names the flag or field."""
+    for name, low in (("envs", 1), ("iterations", 1), ("steps_per_env", 1), ("save_interval", 1), ("threads", 1)):
+        if getattr(args, name) < low:
+            raise ConfigError(f"--{name.replace('_', '-')} must be >= {low}, got {getattr(args, name)}")
+    if not args.energy_limit >= 0:
+        raise ConfigError(f"--energy-limit must be >= 0 J per episode, got {args.energy_limit}")
+    values = config_values(args)
+    env_cfg = build_env_config(args, values)
+    alg_cfg, limit = build_algorithm_config(args, env_cfg.max_episode_steps, values)
+    runner_cfg = build_runner_config(args, Path(args.out), values)
+    if args.resume:
+        check_resume(args.resume, args.algo)
+    return env_cfg, alg_cfg, runner_cfg, limit
 
 
 def run_training(args) -> dict:
@@ -150,37 +282,31 @@ def run_training(args) -> dict:
     import torch
 
     from rl_bridge.env import BruceEnv
-    from rl_bridge.runners import OnPolicyRunner, RunnerConfig
+    from rl_bridge.runners import OnPolicyRunner
 
-    for name, low in (("envs", 1), ("iterations", 1), ("steps_per_env", 1), ("save_interval", 1), ("threads", 1)):
-        if getattr(args, name) < low:
-            raise ValueError(f"--{name.replace('_', '-')} must be >= {low}, got {getattr(args, name)}")
-    if not args.energy_limit >= 0:
-        raise ValueError(f"--energy-limit must be >= 0 J per episode, got {args.energy_limit}")
+    env_cfg, alg_cfg, runner_cfg, limit = check_training(args)
+    out = Path(args.out)
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
-    env_cfg = build_env_config(args)
-    alg_cfg, limit = build_algorithm_config(args, env_cfg.max_episode_steps)
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     energy = {"limit_j_per_episode": args.energy_limit, "episode_s": env_cfg.episode_s,
               "episode_steps": env_cfg.max_episode_steps,
               "limit_mean_power_w": args.energy_limit / env_cfg.episode_s,
               "cost_estimate": args.cost_estimate, "limit_in_estimate_units": limit,
               "cost_per_step": "sum over 10 physics steps of sum_j |tau_j qdot_j| dt over the 10 leg joints (J)"}
-    runner_cfg = RunnerConfig(num_steps_per_env=args.steps_per_env, save_interval=args.save_interval,
-                              out_dir=str(out), device=args.device, progress=not args.no_progress,
-                              actor_hidden=args.actor_hidden, critic_hidden=args.critic_hidden)
     infos = {"obs_spec": "eco", "env_config": env_cfg.to_dict(), "energy": energy, "algorithm": args.algo}
     env = BruceEnv(env_cfg)
-    runner = OnPolicyRunner(env, args.algo, alg_cfg, runner_cfg, infos=infos)
-    start_iter = 0
-    if args.resume:
-        if not Path(args.resume).is_file():
-            raise FileNotFoundError(f"--resume: no checkpoint at {args.resume}")
-        start_iter = runner.load(args.resume)
+    try:
+        runner = OnPolicyRunner(env, args.algo, alg_cfg, runner_cfg, infos=infos)
+        start_iter = 0
+        if args.resume:
+            check_resume_sizes(args.resume, runner.actor_critic)
+            start_iter = runner.load(args.resume)
+    except BaseException:
+        env.close()
+        raise
     config = {"command": "train", "args": {k: (list(v) if isinstance(v, tuple) else v) for k, v in vars(args).items()
-                                          if k != "func"},
+                                          if k not in ("func", "flag_defaults")},
               "resumed_from": args.resume, "start_iteration": start_iter, "energy": energy,
               "env": env_cfg.to_dict(), "variant": runner.alg.variant(), "runner": runner.describe()["runner"],
               "versions": package_versions(),
@@ -224,8 +350,13 @@ def _sigterm_as_interrupt():
 
 
 def cmd_train(args) -> int:
+    from eco_mpc.report import library_output_to_stderr
+
+    check_training(args)
+    check_train_out(args)
     try:
-        summary = run_training(args)
+        with library_output_to_stderr():
+            summary = run_training(args)
     except KeyboardInterrupt:
         print(f"eco-mpc train: interrupted; the last completed iteration is in {Path(args.out) / 'latest.pt'}",
               file=sys.stderr)
@@ -250,17 +381,31 @@ def choose_limit(results: list[dict], target: float) -> float | None:
 
 
 def cmd_train_search(args) -> int:
+    from eco_mpc.outputs import check_run_dir
+    from eco_mpc.report import library_output_to_stderr
+
     if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if not 0.0 < args.target <= 1.0:
-        raise ValueError(f"--target must lie in (0, 1], got {args.target}")
+        raise ConfigError(f"--target must lie in (0, 1], got {args.target}")
     limits = sorted(set(args.energy_limits))
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    search_files = ("search.csv", "summary.json") + tuple(f"limit_{lim:g}J" for lim in limits)
+    out = check_run_dir(args.out, args.overwrite, files=search_files)
     base = {k: v for k, v in vars(args).items()
             if k not in ("func", "energy_limits", "target", "workers", "backend", "out", "command")}
     base["no_progress"] = True
     jobs = [dict(base, energy_limit=lim, out=str(out / f"limit_{lim:g}J"), resume=None) for lim in limits]
+    for job in jobs:  # every training's settings checked before any worker starts
+        check_training(argparse.Namespace(**job))
+    for job in jobs:
+        check_train_out(argparse.Namespace(**job))
+    out.mkdir(parents=True, exist_ok=True)
+    with library_output_to_stderr():
+        results = _run_search(args, jobs)
+    return _report_search(args, out, limits, results)
+
+
+def _run_search(args, jobs: list[dict]) -> list[dict]:
     if args.backend == "dask":
         try:
             from dask.distributed import Client, LocalCluster
@@ -275,6 +420,10 @@ def cmd_train_search(args) -> int:
         ctx = mp.get_context("spawn")
         with ctx.Pool(min(args.workers, len(jobs))) as pool:
             results = pool.map(_search_job, jobs)
+    return results
+
+
+def _report_search(args, out: Path, limits: list[float], results: list[dict]) -> int:
     chosen = choose_limit(results, args.target)
     fields = ["energy_limit_j", "normalized_episode_length", "episode_length", "mean_reward", "episode_energy_j",
               "mean_power_w", "mirror_cost", "iterations", "out"]
@@ -292,7 +441,9 @@ def cmd_train_search(args) -> int:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="rl_bridge.train_cli")
+    from eco_mpc.config import command_parser_class
+
+    parser = command_parser_class()(prog="rl_bridge.train_cli")
     add_train_commands(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)
     return args.func(args)

@@ -19,6 +19,15 @@ class BisectionResult:
     probes: list = field(default_factory=list)  # (force_n, survived) in the order run
 
 
+def check_bisection(max_force_n: float, resolution_n: float) -> None:
+    """ValueError unless max_force_n > 0 (N, finite) and resolution_n in (0, max_force_n]."""
+    if not (max_force_n > 0 and math.isfinite(max_force_n)):
+        raise ValueError(f"max_force_n={max_force_n:g} N (--max-force) must be a positive, finite force")
+    if not (0 < resolution_n <= max_force_n):
+        raise ValueError(f"resolution_n={resolution_n:g} N (--resolution) must be in (0, max_force_n="
+                         f"{max_force_n:g} N]")
+
+
 def bisect_max_force(survives, max_force_n: float, resolution_n: float = 1.0,
                      zero_checked: bool = False) -> BisectionResult:
     """Largest survived force in [0, max_force_n] to ``resolution_n``.
@@ -26,10 +35,7 @@ def bisect_max_force(survives, max_force_n: float, resolution_n: float = 1.0,
     ``survives(0)`` is probed first unless ``zero_checked`` (the caller already knows the robot
     survives without a push); if even 0 N fails the result is 0 with first_fail_n = 0.
     """
-    if not (max_force_n > 0 and math.isfinite(max_force_n)):
-        raise ValueError(f"max_force_n={max_force_n} must be a positive force (N)")
-    if not (0 < resolution_n <= max_force_n):
-        raise ValueError(f"resolution_n={resolution_n} must be in (0, max_force_n={max_force_n}]")
+    check_bisection(max_force_n, resolution_n)
     probes = []
 
     def probe(k: int, force: float) -> bool:

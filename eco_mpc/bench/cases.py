@@ -29,14 +29,27 @@ def seed_for_run(base_seed: int, run: int) -> int:
 @dataclass(frozen=True)
 class BenchSetup:
     """What every case of a sweep shares: plant and actuator sections and controller options, as the
-    plain dicts of the YAML config (built into typed configs inside the worker)."""
+    plain dicts of the YAML config (built into typed configs inside the worker).
+
+    ``runtimes``: (spec, runtime) pairs, the policy runtime chosen once in the parent for each
+    'policy:' spec whose options leave it at 'auto', so that every worker and every probe runs the same
+    one. They are not part of the case id: runtimes give the same actions within 1e-5."""
 
     sim: dict = field(default_factory=dict)
     actuator: dict | None = None
     controller_options: dict = field(default_factory=dict)
+    runtimes: tuple = ()
 
     def params(self) -> dict:
         return {"sim": self.sim, "actuator": self.actuator, "controller_options": self.controller_options}
+
+    def options_for(self, spec: str) -> dict:
+        """The controller options for ``spec``, with the parent's runtime choice for a policy."""
+        options = dict(self.controller_options)
+        runtime = dict(self.runtimes).get(spec)
+        if runtime is not None and options.get("runtime", "auto") == "auto":
+            options["runtime"] = runtime
+        return options
 
 
 @dataclass(frozen=True)

@@ -5,20 +5,23 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
-from eco_mpc.config import ConfigError, load_run_sections, number_list
+from eco_mpc.config import RUN_SECTIONS, ConfigError, add_config_options, load_run_sections, number_list
 
 
-def _setup(args):
+def _setup(args, controllers):
+    """The sweep's shared sections, every one validated (for each controller) before any worker starts."""
     from eco_mpc.bench.cases import BenchSetup
+    from eco_mpc.bench.plant import configs
+    from eco_mpc.registry import controller_settings
 
     values = load_run_sections(args.config, args.set)
-    # build once here so that a bad value is a clear error before any worker starts
-    from eco_mpc.bench.plant import configs
-
     setup = BenchSetup(sim=dict(values.get("sim") or {}), actuator=values.get("actuator"),
                        controller_options=dict(values.get("controller") or {}))
     configs(setup)
+    for spec in controllers:
+        controller_settings(spec, setup.controller_options)
     return setup
 
 
@@ -32,9 +35,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--retry-failed", action="store_true", help="with --resume, run failed cases again")
     p.add_argument("--overwrite", action="store_true", help="discard the results already in the output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--config", default=None, help="YAML with sections sim, actuator, controller")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config field, e.g. --set actuator.delay_s=0.005")
+    add_config_options(p, RUN_SECTIONS, "actuator.delay_s=0.005")
 
 
 def _check_common(args) -> None:
@@ -50,6 +51,8 @@ def _check_common(args) -> None:
         from eco_mpc.bench.executor import import_dask
 
         import_dask()
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise ConfigError(f"--out {args.out} is a file; it names the sweep's output folder")
 
 
 def _interruptible(command):
@@ -76,12 +79,12 @@ def cmd_energy(args) -> int:
     store = run_energy_bench(controllers, speeds, args.runs, args.duration, args.settle, args.out,
                              workers=args.workers, backend=args.backend, scheduler=args.scheduler,
                              resume=args.resume, overwrite=args.overwrite, retry_failed=args.retry_failed,
-                             base_seed=args.seed, setup=_setup(args), progress=not args.no_progress,
+                             base_seed=args.seed, setup=_setup(args, controllers), progress=not args.no_progress,
                              report=not args.no_report)
     rows = store.sorted_rows()
     failed = sum(r.get("status") != "ok" for r in rows)
     print(f"eco-mpc bench energy: {len(rows)} runs ({failed} failed) in {args.out}: energy.csv"
-          + ("" if args.no_report else ", energy.md, energy_*.png"))
+          + ("" if args.no_report else ", energy.md, energy_*.png, energy_vs_speed.png"))
     return 0
 
 
@@ -99,7 +102,8 @@ def cmd_push(args) -> int:
                            survive_s=args.survive, settle_s=args.settle, max_wait_s=args.max_wait, seed=args.seed,
                            workers=args.workers, backend=args.backend, scheduler=args.scheduler,
                            resume=args.resume, overwrite=args.overwrite, retry_failed=args.retry_failed,
-                           setup=_setup(args), progress=not args.no_progress, report=not args.no_report)
+                           setup=_setup(args, [args.controller]), progress=not args.no_progress,
+                           report=not args.no_report)
     rows = store.sorted_rows()
     failed = sum(r.get("status") != "ok" for r in rows)
     print(f"eco-mpc bench push: {len(rows)} cases ({failed} failed) in {args.out}: push.csv"

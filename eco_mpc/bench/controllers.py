@@ -28,11 +28,21 @@ def split_specs(text: str) -> list[str]:
     return specs
 
 
-def check_controllers(specs, options: dict | None = None) -> None:
+def check_controllers(specs, options: dict | None = None) -> dict[str, str]:
     """Build each controller once before a sweep, so that a bad spec or option is one clear error
-    instead of a sweep of failed cases. Errors raised while running stay per-case results."""
+    instead of a sweep of failed cases. Errors raised while running stay per-case results. Returns
+    {spec: runtime} for the policy controllers (the runtime their load chose)."""
+    from eco_mpc.config import ConfigError
+
+    runtimes = {}
     for spec in specs:
         try:
-            build_controller(spec, options)
+            controller = build_controller(spec, options)
+        except ConfigError:
+            raise
         except Exception as exc:  # noqa: BLE001 - re-raised with the spec named
             raise ValueError(f"controller {spec!r} cannot be built: {type(exc).__name__}: {exc}") from exc
+        runtime = getattr(getattr(controller, "policy", None), "runtime", None)
+        if runtime is not None:
+            runtimes[spec] = runtime
+    return runtimes

@@ -4,10 +4,15 @@ Each run walks ``settle_s + duration_s`` seconds at a constant forward command a
 ``duration_s`` (window_start_s = settle_s): mean absolute, positive, motor-level and electrical power (W),
 CoT = P_mech / (m g v_achieved), J/m = P_mech / v_achieved, and the Joule part of the electrical
 estimate, mean over the window of sum_m R (tau_m / k_t)^2 (W).
+
+Every run that walks (fell or not) also keeps a 100 Hz series (``series/<case_id>.npz``: time, leg
+power, left knee angle and torque, base height) for the plots, which draw all runs with a spread band
+and mark the falls; run 0 of each controller and speed keeps its full trajectory for ``eco-mpc view``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -27,7 +32,7 @@ COLUMNS = [
     "seed", "settle_s", "duration_s", "mean_speed_mps", "lateral_drift_m", "mech_power_w", "positive_power_w",
     "motor_power_w", "electrical_power_w", "joule_power_w", "winding_resistance_ohm", "eco_energy_j", "cot",
     "energy_per_m_j", "fell", "fall_reason", "fall_time_s", "steps", "qp_failures", "wbc_tick_ms",
-    "real_time_factor", "wall_time_s", "mass_kg", "trajectory", "sim_config", "actuator_config",
+    "real_time_factor", "wall_time_s", "mass_kg", "trajectory", "series", "sim_config", "actuator_config",
     "controller_stats", "versions",
 ]
 #: columns that depend on the machine's speed, not on the simulation: left out when comparing sweeps
@@ -45,6 +50,30 @@ def joule_power(tau: np.ndarray, winding_resistance: float) -> float:
     return float(np.mean(np.sum(winding_resistance * (tau_m / MOTOR_TORQUE_CONSTANT) ** 2, axis=-1)))
 
 
+SERIES_DT = 0.01  # s: the plots' sample period
+LEFT_KNEE = 3  # models.JOINT_NAMES index of knee_pitch_l
+
+
+def plot_series(traj: dict) -> dict:
+    """The plots' 100 Hz series of a run: means over each 10 ms of t (s), p_mech (W, sum |tau qdot| over
+    the leg joints), q_knee_l (rad), tau_knee_l (N m) and base_z (m)."""
+    from eco_mpc.energy import power_terms
+    from models.bruce_data import N_LEG
+
+    t = np.asarray(traj["t"])
+    k = max(1, int(round(SERIES_DT / 0.001)))
+    n = len(t) // k * k
+    if n == 0:
+        return {}
+
+    def binned(x):
+        return np.asarray(x[:n], dtype=float).reshape(n // k, k, *np.shape(x)[1:]).mean(axis=1)
+
+    p = power_terms(traj["tau"][:, :N_LEG], traj["qdot"][:, :N_LEG], 0.2)[:, 0]
+    return {"t": binned(t), "p_mech": binned(p), "q_knee_l": binned(traj["q"][:, LEFT_KNEE]),
+            "tau_knee_l": binned(traj["tau"][:, LEFT_KNEE]), "base_z": binned(traj["base_pos"][:, 2])}
+
+
 def base_row(case: EnergyCase) -> dict:
     return {"case_id": case.id, "controller": case.controller, "speed_cmd": case.speed, "run": case.run,
             "seed": case.seed, "settle_s": case.settle_s, "duration_s": case.duration_s,
@@ -53,17 +82,15 @@ def base_row(case: EnergyCase) -> dict:
 
 def run_energy_case(case: EnergyCase) -> dict:
     """One metered run: {'row': results row, 'run': RunResult when the case keeps its trajectory}."""
-    from eco_mpc.registry import start_pose
     from eco_mpc.runner import CommandEvent, run_controller
 
     wall0 = time.perf_counter()
     sim, actuator = configs(case.setup)
-    controller = build_controller(case.controller, case.setup.controller_options)
+    controller = build_controller(case.controller, case.setup.options_for(case.controller))
     name, config = controller_identity(controller)
     total = case.settle_s + case.duration_s
-    result = run_controller(controller, total, seed=case.seed, pose=start_pose(controller), sim_config=sim,
-                            actuator_config=actuator, commands=[CommandEvent(0.0, case.speed)],
-                            window_start_s=case.settle_s)
+    result = run_controller(controller, total, seed=case.seed, sim_config=sim, actuator_config=actuator,
+                            commands=[CommandEvent(0.0, case.speed)], window_start_s=case.settle_s)
     s, traj = result.summary, result.trajectory
     result.summary["command"] = {"vx": case.speed, "vy": 0.0, "yaw_rate": 0.0}
     window = traj["t"] > case.settle_s + 1e-9
@@ -83,7 +110,7 @@ def run_energy_case(case: EnergyCase) -> dict:
               "fall_reason", "fall_time_s", "real_time_factor", "mass_kg"):
         row[k] = s.get(k)
     row["wall_time_s"] = time.perf_counter() - wall0
-    return {"row": row, "run": result if case.save_trajectory else None}
+    return {"row": row, "run": result if case.save_trajectory else None, "series": plot_series(traj)}
 
 
 def _failed_row(case: EnergyCase, reason: str) -> dict:
@@ -94,20 +121,45 @@ def _failed_row(case: EnergyCase, reason: str) -> dict:
     return row
 
 
+def check_energy_settings(speeds, duration_s: float, settle_s: float) -> None:
+    """The bench's times and speeds checked up front (ValueError naming the option); the grid checks
+    controllers and runs, also before any controller is built."""
+    from eco_mpc.walk_checks import check_command
+
+    if not (0.0 < duration_s <= 3600.0):
+        raise ValueError(f"--duration {duration_s} s must be in (0, 3600]")
+    if not (0.0 <= settle_s <= 3600.0):
+        raise ValueError(f"--settle {settle_s} s must be in [0, 3600]")
+    for v in speeds:
+        try:
+            check_command(float(v), 0.0, 0.0)
+        except ValueError as exc:
+            raise ValueError(f"--speeds {v:g}: {exc}") from None
+
+
+def energy_settings(duration_s: float, settle_s: float, base_seed: int, setup: BenchSetup) -> dict:
+    """What every row of one energy bench shares (its grid axes, controllers x speeds x runs, may grow)."""
+    return {"bench": "energy", "duration_s": float(duration_s), "settle_s": float(settle_s),
+            "base_seed": int(base_seed), **setup.params()}
+
+
 def run_energy_bench(controllers, speeds, runs: int, duration_s: float, settle_s: float, out_dir,
                      workers: int = 1, backend: str = "local", scheduler: str | None = None,
                      resume: bool = False, overwrite: bool = False, retry_failed: bool = False,
                      base_seed: int = 0, setup: BenchSetup | None = None, progress: bool = True,
                      report: bool = True) -> ResultStore:
-    """Run (or resume) the grid; write energy.csv row by row, then energy.md and the plots."""
-    if not (0.0 < duration_s <= 3600.0):
-        raise ValueError(f"--duration {duration_s} s must be in (0, 3600]")
-    if not (0.0 <= settle_s <= 3600.0):
-        raise ValueError(f"--settle {settle_s} s must be in [0, 3600]")
+    """Run (or resume) the grid; write energy.csv row by row, then energy.md and the plots.
+
+    ``--resume`` may add controllers, speeds or runs; the other settings must equal the stored ones."""
+    check_energy_settings(speeds, duration_s, settle_s)
     out = Path(out_dir)
+    setup = setup or BenchSetup()
     cases = energy_grid(controllers, speeds, runs, duration_s, settle_s, base_seed, setup)
-    check_controllers(controllers, cases[0].setup.controller_options)
-    store = ResultStore(out, "energy", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite)
+    runtimes = check_controllers(controllers, setup.controller_options)
+    setup = dataclasses.replace(setup, runtimes=tuple(sorted(runtimes.items())))
+    cases = [dataclasses.replace(c, setup=setup) for c in cases]
+    store = ResultStore(out, "energy", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite,
+                        settings=energy_settings(duration_s, settle_s, base_seed, setup))
     todo = [c for c in cases if not store.done(c.id, retry_failed)]
     bar = Progress(len(cases), len(cases) - len(todo), "energy", enabled=progress)
 
@@ -120,6 +172,13 @@ def run_energy_bench(controllers, speeds, runs: int, duration_s: float, settle_s
                 rel = Path("runs") / case.id
                 result["run"].save(out / rel)
                 row["trajectory"] = str(rel)
+            if result.get("series"):
+                rel = Path("series") / f"{case.id}.npz"
+                (out / "series").mkdir(exist_ok=True)
+                tmp = out / "series" / f".{case.id}.tmp.npz"
+                np.savez_compressed(tmp, **result["series"])
+                tmp.replace(out / rel)
+                row["series"] = str(rel)
         store.add(row)
         bar.update(row["status"] != "ok")
 
@@ -129,12 +188,13 @@ def run_energy_bench(controllers, speeds, runs: int, duration_s: float, settle_s
         bar.close()
     store.write_csv()
     if report:
-        from eco_mpc.bench.plots import energy_plots
+        from eco_mpc.bench.plots import energy_plots, energy_speed_plot
         from eco_mpc.bench.tables import write_energy_markdown
 
         rows = [r for r in store.sorted_rows() if r["case_id"] in {c.id for c in cases}]
         write_energy_markdown(rows, out / "energy.md")
         energy_plots(rows, out)
+        energy_speed_plot(rows, out / "energy_vs_speed.png")
     return store
 
 

@@ -4,6 +4,11 @@ Every case goes through :func:`call_safely`, so an exception in a case comes bac
 carrying its reason instead of stopping the sweep; a worker that dies outright (its future raises)
 is turned into a failed result the same way. Results are handed to ``on_result`` in the parent as each
 case finishes, in completion order.
+
+Pool workers are never forked from this process: a fork copies whatever threads and locks it holds
+(torch's thread pool once a policy has been loaded, for one), and a forked worker can deadlock in
+them. Workers start from a fork server (a fresh interpreter that has imported the bench modules but
+never torch) where the platform has one, else by spawn; Dask starts its workers by spawn.
 """
 
 from __future__ import annotations
@@ -31,10 +36,17 @@ def call_safely(task, case):
         return failure(case, f"{type(exc).__name__}: {exc}{where}")
 
 
-def _pool_context():
-    # fork starts workers in milliseconds with the bench already imported; spawn where fork is missing
-    methods = mp.get_all_start_methods()
-    return mp.get_context("fork" if "fork" in methods else "spawn")
+#: imported once by the fork server, so that each worker starts with the bench (not torch) loaded
+FORKSERVER_PRELOAD = ["numpy", "mujoco", "eco_mpc.runner", "eco_mpc.bench.energy_bench", "eco_mpc.bench.push_sweep"]
+
+
+def pool_context():
+    """The start method of the local pool: 'forkserver' where available, else 'spawn' (never 'fork')."""
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(FORKSERVER_PRELOAD)
+        return ctx
+    return mp.get_context("spawn")
 
 
 def import_dask():
@@ -68,7 +80,7 @@ def run_cases(task, cases, on_result, workers: int = 1, backend: str = "local",
         for case in cases:
             on_result(case, call_safely(task, case))
     else:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=_pool_context())
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=pool_context())
         try:
             futures = {pool.submit(call_safely, task, c): c for c in cases}
             for fut in as_completed(futures):

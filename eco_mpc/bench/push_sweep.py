@@ -15,7 +15,7 @@ import shutil
 import time
 from pathlib import Path
 
-from eco_mpc.bench.bisection import bisect_max_force
+from eco_mpc.bench.bisection import bisect_max_force, check_bisection
 from eco_mpc.bench.cases import BenchSetup, PushCase, push_grid
 from eco_mpc.bench.controllers import build_controller, check_controllers, controller_identity
 from eco_mpc.bench.executor import run_cases
@@ -58,12 +58,11 @@ class ProbeOutcome:
 
 def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeOutcome:
     """One simulation of ``case`` with a ``force_n`` pulse."""
-    from eco_mpc.registry import start_pose
     from eco_mpc.runner import CommandEvent, run_controller
 
     if sim is None:
         sim, actuator = configs(case.setup)
-    controller = build_controller(case.controller, case.setup.controller_options)
+    controller = build_controller(case.controller, case.setup.options_for(case.controller))
     trigger = LiftOffPushTrigger(case.timing, case.settle_s, case.phase, case.direction_deg, case.duration_s,
                                  force_n)
     wait_end = case.settle_s + case.max_wait_s
@@ -77,8 +76,7 @@ def run_probe(case: PushCase, force_n: float, sim=None, actuator=None) -> ProbeO
 
     horizon = wait_end + _MAX_SINGLE_SUPPORT_S + case.duration_s + case.survive_s + 0.01
     try:
-        result = run_controller(controller, horizon, seed=case.seed, pose=start_pose(controller),
-                                sim_config=sim, actuator_config=actuator,
+        result = run_controller(controller, horizon, seed=case.seed, sim_config=sim, actuator_config=actuator,
                                 commands=[CommandEvent(0.0, case.speed)], push_triggers=[trigger],
                                 on_step=on_step, stop_on_fall=True)
     except _WindowOver:
@@ -116,7 +114,7 @@ def run_push_case(case: PushCase) -> dict:
     """Bisect one case: {'row': results row, 'fail_run': RunResult of the weakest failing probe}."""
     wall0 = time.perf_counter()
     sim, actuator = configs(case.setup)
-    name, config = controller_identity(build_controller(case.controller, case.setup.controller_options))
+    name, config = controller_identity(build_controller(case.controller, case.setup.options_for(case.controller)))
     outcomes = {}
 
     def survives(force):
@@ -187,6 +185,31 @@ def save_replay(out: Path, row: dict, run) -> bool:
     return True
 
 
+def check_push_settings(speed: float, max_force_n: float, resolution_n: float, settle_s: float,
+                        max_wait_s: float) -> None:
+    """The sweep's settings checked up front (ValueError naming the option), before any case runs; the
+    grid checks durations, timings, phases and directions."""
+    from eco_mpc.walk_checks import check_command
+
+    check_bisection(max_force_n, resolution_n)
+    try:
+        check_command(float(speed), 0.0, 0.0)
+    except ValueError as exc:
+        raise ValueError(f"--speed {speed:g}: {exc}") from None
+    if not (0.0 <= settle_s <= 600.0):
+        raise ValueError(f"--settle {settle_s} s must be in [0, 600]")
+    if not (0.0 < max_wait_s <= 600.0):
+        raise ValueError(f"--max-wait {max_wait_s} s must be in (0, 600]")
+
+
+def push_settings(controller: str, speed: float, seed: int, settle_s: float, survive_s: float,
+                  max_force_n: float, resolution_n: float, max_wait_s: float, setup: BenchSetup) -> dict:
+    """What every row of one push sweep shares (directions, durations, timings and phases may grow)."""
+    return {"bench": "push", "controller": controller, "speed": float(speed), "seed": int(seed),
+            "settle_s": float(settle_s), "survive_s": float(survive_s), "max_force_n": float(max_force_n),
+            "resolution_n": float(resolution_n), "max_wait_s": float(max_wait_s), **setup.params()}
+
+
 def run_push_sweep(controller: str, out_dir, n_directions: int = 8, durations=(0.05, 0.1, 0.2),
                    timings=("left", "right"), phases=(0.0,), speed: float = 0.1, max_force_n: float = 200.0,
                    resolution_n: float = 1.0, survive_s: float = 3.0, settle_s: float = 3.0,
@@ -194,16 +217,21 @@ def run_push_sweep(controller: str, out_dir, n_directions: int = 8, durations=(0
                    scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
                    retry_failed: bool = False, setup: BenchSetup | None = None, progress: bool = True,
                    report: bool = True) -> ResultStore:
-    """Run (or resume) the sweep; push.csv row by row, replays, then push.md and the polar plot."""
-    if not (0.0 <= settle_s <= 600.0):
-        raise ValueError(f"--settle {settle_s} s must be in [0, 600]")
-    if not (0.0 < max_wait_s <= 600.0):
-        raise ValueError(f"--max-wait {max_wait_s} s must be in (0, 600]")
+    """Run (or resume) the sweep; push.csv row by row, replays, then push.md and the polar plot.
+
+    ``--resume`` may add directions, durations, timings or phases; the other settings must equal the
+    stored ones."""
+    check_push_settings(speed, max_force_n, resolution_n, settle_s, max_wait_s)
     out = Path(out_dir)
+    setup = setup or BenchSetup()
     cases = push_grid(controller, n_directions, durations, timings, phases, speed, seed, settle_s, survive_s,
-                      max_force_n, resolution_n, max_wait_s, setup)
-    check_controllers([controller], cases[0].setup.controller_options if cases else None)
-    store = ResultStore(out, "push", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite)
+                      max_force_n, resolution_n, max_wait_s, setup)  # each case checks itself here
+    runtimes = check_controllers([controller], setup.controller_options)
+    setup = dataclasses.replace(setup, runtimes=tuple(sorted(runtimes.items())))
+    cases = [dataclasses.replace(c, setup=setup) for c in cases]
+    store = ResultStore(out, "push", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite,
+                        settings=push_settings(controller, speed, seed, settle_s, survive_s, max_force_n,
+                                               resolution_n, max_wait_s, setup))
     todo = [c for c in cases if not store.done(c.id, retry_failed)]
     bar = Progress(len(cases), len(cases) - len(todo), "push", enabled=progress)
 
@@ -227,7 +255,7 @@ def run_push_sweep(controller: str, out_dir, n_directions: int = 8, durations=(0
         rows = [r for r in store.sorted_rows() if r["case_id"] in ids]
         summary = push_summary(rows)
         write_push_markdown(rows, summary, out / "push.md")
-        push_polar_plot(summary, out / "push_polar.png")
+        push_polar_plot(summary, out / "push_polar.png", controller=controller, timings=timings)
     return store
 
 

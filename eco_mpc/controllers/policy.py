@@ -151,7 +151,8 @@ class PolicyController:
         p = self.policy
         return {"type": "policy",
                 "policy": {"format": p.format, "path": None if p.path is None else str(p.path),
-                           "obs_dim": p.obs_dim, "action_dim": p.action_dim, "layer_sizes": p.layer_sizes},
+                           "obs_dim": p.obs_dim, "action_dim": p.action_dim, "layer_sizes": p.layer_sizes,
+                           "runtime": getattr(p, "runtime", None)},
                 "obs_spec": c.obs_spec.name, "action_scale": c.action_scale, "action_clip": c.action_clip,
                 "default_pose": list(c.default_pose), "kp": self._kp[:N_LEG].tolist(), "kd": self._kd[:N_LEG].tolist(),
                 "torque_mode": c.torque_mode, "clamp_nm": c.clamp_nm if c.torque_mode == "clamp" else None,

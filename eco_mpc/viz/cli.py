@@ -26,10 +26,11 @@ import sys
 import time
 from pathlib import Path
 
+from eco_mpc.config import VIEW_SECTIONS, add_config_options, build, check_flag_conflicts, load_sections
+
 
 def add_view_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("view", help="replay a run directory (or a sweep of them) in meshcat",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser("view", help="replay a run directory (or a sweep of them) in meshcat", description=__doc__)
     p.add_argument("run_dir", metavar="RUN_DIR", help="run directory, or a sweep directory of runs")
     p.add_argument("--speed", type=float, default=1.0, help="replay speed factor (default 1 = real time)")
     p.add_argument("--start", type=float, default=None, help="first simulated time shown (s)")
@@ -42,8 +43,22 @@ def add_view_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--screenshot", metavar="PNG", default=None,
                    help="write the frame at --start to PNG with headless Chromium and exit")
     p.add_argument("--size", default="800x600", help="screenshot size WIDTHxHEIGHT (default 800x600)")
-    p.set_defaults(func=cmd_view)
+    add_config_options(p, VIEW_SECTIONS, "view.force_scale=0.01")
+    p.set_defaults(func=cmd_view, flag_defaults={d: p.get_default(d) for d in VIEW_FLAG_FIELDS})
     return p
+
+
+#: flags that are shorthands for fields of the 'view' section
+VIEW_FLAG_FIELDS = {"fps": "view.fps", "speed": "view.speed"}
+
+
+def view_config(args):
+    """The ViewConfig of a view command: the flags, then --config, then --set."""
+    from eco_mpc.viz.track import ViewConfig
+
+    values = load_sections(args.config, args.set, VIEW_SECTIONS)
+    check_flag_conflicts(values, args, VIEW_FLAG_FIELDS, args.flag_defaults)
+    return build(ViewConfig, values.get("view"), "view", base=ViewConfig(fps=args.fps, speed=args.speed))
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -69,10 +84,12 @@ def cmd_view(args) -> int:
     from eco_mpc.viz.runs import run_dirs
 
     _check_args(args)
-    cases = run_dirs(args.run_dir)  # errors (missing dir, no trajectory) before any server starts
-    from eco_mpc.viz.track import ViewConfig
+    if args.screenshot:
+        from eco_mpc.outputs import check_file_out
 
-    config = ViewConfig(fps=args.fps, speed=args.speed)
+        check_file_out(args.screenshot, (".png",), "--screenshot")
+    cases = run_dirs(args.run_dir)  # errors (missing dir, no trajectory) before any server starts
+    config = view_config(args)
     size = _size(args.size)
     from eco_mpc.viz.screenshot import ScreenshotError
     from eco_mpc.viz.server import MeshcatServer, ServerError

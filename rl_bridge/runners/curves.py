@@ -43,11 +43,16 @@ def load_metrics(run_dirs) -> dict[str, np.ndarray]:
 
 
 def _smooth(x: np.ndarray, n: int) -> np.ndarray:
-    if n <= 1 or len(x) < n:
-        return x
-    kernel = np.ones(n) / n
-    padded = np.concatenate([np.full(n - 1, x[0]), x])
-    return np.convolve(padded, kernel, mode="valid")
+    """Trailing moving mean over n iterations (fewer at the start, and all of a run shorter than n);
+    NaN cells (a column a row lacks) stay NaN and do not spread."""
+    from eco_mpc.bench.plots import moving_mean
+
+    x = np.asarray(x, dtype=float)
+    ok = np.isfinite(x)
+    out = np.full_like(x, np.nan)
+    if ok.any():
+        out[ok] = moving_mean(x[ok], n)
+    return out
 
 
 def plot_curves(metrics: dict[str, np.ndarray], out: Path, title: str = "", smooth: int = 10) -> Path:
@@ -100,7 +105,9 @@ def plot_curves(metrics: dict[str, np.ndarray], out: Path, title: str = "", smoo
             a.legend(fontsize=8, loc="best")
     for a in axes[1]:
         a.set_xlabel("iteration")
-    fig.suptitle(title or f"training curves ({len(it)} iterations, {smooth}-iteration moving mean)")
+    window = min(smooth, len(it))
+    fig.suptitle(title or (f"training curves ({len(it)} iterations, {window}-iteration trailing moving mean)"
+                           if window > 1 else f"training curves ({len(it)} iterations, not smoothed)"))
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -115,14 +122,17 @@ def add_curves_command(subparsers) -> None:
     p = subparsers.add_parser("train-curves", help="plot a training run's curves from its metrics.csv")
     p.add_argument("runs", nargs="+", help="run directories (or metrics.csv files), joined by iteration")
     p.add_argument("--out", required=True, help="PNG path")
-    p.add_argument("--smooth", type=int, default=10, help="moving-mean window, iterations (default 10)")
+    p.add_argument("--smooth", type=int, default=10, help="trailing moving-mean window, iterations")
     p.add_argument("--title", default="")
     p.set_defaults(func=_cmd_curves)
 
 
 def _cmd_curves(args) -> int:
+    from eco_mpc.outputs import check_file_out
+
     if args.smooth < 1:
         raise ValueError(f"--smooth must be >= 1, got {args.smooth}")
+    check_file_out(args.out, (".png",), "--out")
     metrics = load_metrics(args.runs)
     path = plot_curves(metrics, Path(args.out), args.title, args.smooth)
     last = {k: metrics[k][-1] for k in ("iteration", "mean_reward", "episode_length", "mean_power_w")

@@ -46,10 +46,9 @@ def test_train_checkpoint_loads_walks_and_resumes(tmp_path, capsys):
     assert (policy.obs_dim, policy.action_dim) == (600, 10)
 
     capsys.readouterr()
-    assert main(["walk", "--controller", "policy", "--policy", str(out / "latest.pt"), "--duration", "1",
-                 "--json"]) == 0
+    rc = main(["walk", "--controller", "policy", "--policy", str(out / "latest.pt"), "--duration", "1", "--json"])
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert summary["controller"] == "policy" and "fell" in summary
+    assert summary["controller"] == "policy" and rc == (3 if summary["fell"] else 0)
 
     assert main(["train", "--algo", "ppo_lag", "--iterations", "1", "--out", str(out),
                  "--resume", str(out / "latest.pt")] + TINY) == 0
