@@ -23,6 +23,7 @@ from eco_mpc.provenance import dumps
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from eco_mpc.state import GroundTruth
 from eco_mpc.verdict import EstimationError, measure, wrap_angle, yaw_of
+from models.bruce_data import JOINT_NAMES
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,8 @@ class RunResult:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         tmp = out / ".trajectory.tmp.npz"
-        np.savez_compressed(tmp, **self.trajectory)
+        # joint_names: the order of q, qdot and tau (docs/outputs.md)
+        np.savez_compressed(tmp, joint_names=np.array(JOINT_NAMES), **self.trajectory)
         os.replace(tmp, out / "trajectory.npz")
         tmp = out / ".summary.json.tmp"
         tmp.write_text(json.dumps(json.loads(dumps(self.summary)), indent=2) + "\n")
