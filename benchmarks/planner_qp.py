@@ -1,6 +1,9 @@
 """Timing of the DCM step planner's QP back ends on a recorded receding-horizon sequence.
 
-Run:  python -m benchmarks.planner_qp [--solves N] [--seed S]
+Run:  python -m benchmarks.planner_qp [--solves N] [--seed S] [--solvers daqp qpsolvers:daqp ...]
+
+Times include copying each QP's data into the solver's problem; 'qpsolvers:<name>' runs a back end
+through the qpsolvers wrapper, to measure its overhead against the native call.
 """
 from __future__ import annotations
 
@@ -22,15 +25,16 @@ def main(argv=None) -> None:
     ap.add_argument("--solvers", nargs="*", default=list(DEFAULT_SOLVERS))
     args = ap.parse_args(argv)
     H, seq = record_replan_sequence(args.solves, args.seed)
-    X_ref, ok_ref, _ = replay(H, seq, "daqp")
+    X_ref, ok_ref, _, _ = replay(H, seq, "daqp")
     print(f"{len(seq)} receding-horizon QPs (13 variables, 6 equalities, 7 two-sided rows), seed {args.seed}")
-    print(f"{'solver':14s} {'median us':>10s} {'p99 us':>9s} {'failures':>9s} {'max |x - x_daqp|':>17s}")
+    print(f"{'solver':18s} {'median us':>10s} {'p99 us':>9s} {'failures':>9s} {'cold retries':>13s} "
+          f"{'max |x - x_daqp|':>17s}")
     for name in args.solvers:
-        X, ok, times = replay(H, seq, name)
+        X, ok, times, backend = replay(H, seq, name)
         both = ok & ok_ref
         err = float(np.max(np.abs(X[both] - X_ref[both]))) if np.any(both) else float("nan")
-        print(f"{name:14s} {np.median(times) * 1e6:10.1f} {np.percentile(times, 99) * 1e6:9.1f} "
-              f"{int(np.sum(~ok)):9d} {err:17.2e}")
+        print(f"{name:18s} {np.median(times) * 1e6:10.1f} {np.percentile(times, 99) * 1e6:9.1f} "
+              f"{int(np.sum(~ok)):9d} {backend.cold_retries:13d} {err:17.2e}")
     # full planner call (data update + solve + result), default back end, with the freeze window
     planner = DCMStepPlanner(StepPlannerConfig())
     plan_offline(WALK_COMMANDS, args.solves * 0.002, planner=planner, velocity_kick_std=0.05,

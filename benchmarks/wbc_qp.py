@@ -6,8 +6,9 @@ Two QP sequences of realistic states:
   single stance: the same states with the left foot in swing (ankle target 2 cm above where it is,
     zero force bounds on its points), CoM xy damped only, CoM target over the right foot.
 Prints median / p99 / max of the QP solve and of the whole WBC step (model update, assembly, solve,
-torque recovery), in microseconds, measured with time.perf_counter. Numbers on a shared machine move
-by tens of percent between runs.
+torque recovery), in microseconds, measured with time.perf_counter, and the solver's failures and
+cold retries. '--solvers qpsolvers:daqp' runs a back end through the qpsolvers wrapper, to measure its
+overhead against the native call. Numbers on a shared machine move by tens of percent between runs.
 """
 
 from __future__ import annotations
@@ -16,11 +17,11 @@ import argparse
 
 import numpy as np
 
-from eco_mpc.simulator import Push, Simulator
-from models import bruce_data as bd
-from models.pinocchio_robot import PinocchioRobot
 from eco_mpc.controllers.balance import BalanceController
-from wbc.config import SOLVERS, WBCConfig
+from eco_mpc.simulator import Push, Simulator
+from models.pinocchio_robot import PinocchioRobot
+from planners.qp import SOLVERS, check_solver_name
+from wbc.config import WBCConfig, standing_wbc_config
 from wbc.controller import WholeBodyController
 from wbc.targets import SwingTarget, WBCTargets
 
@@ -51,8 +52,6 @@ def single_stance_targets(wbc, q, v, stand: WBCTargets) -> WBCTargets:
 
 
 def bench(robot, states, stand_targets, solver: str, single: bool) -> dict:
-    from wbc.config import standing_wbc_config
-
     cfg = WBCConfig(solver=solver) if single else standing_wbc_config(solver=solver)
     wbc = WholeBodyController(robot, cfg)
     targets = [single_stance_targets(wbc, q, v, stand_targets) for q, v in states] if single else None
@@ -65,21 +64,26 @@ def bench(robot, states, stand_targets, solver: str, single: bool) -> dict:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--ticks", type=int, default=2000, help="QP ticks per sequence (default 2000)")
-    parser.add_argument("--solvers", nargs="*", default=list(SOLVERS), choices=SOLVERS)
+    parser.add_argument("--solvers", nargs="*", default=list(SOLVERS),
+                        help=f"back ends: {', '.join(SOLVERS)} or qpsolvers:<name>")
     args = parser.parse_args(argv)
+    for name in args.solvers:
+        check_solver_name(name, "--solvers")
     robot = PinocchioRobot()
     states, stand = record_states(robot, args.ticks)
-    print(f"whole-body QP: {22 + 3 * len(bd.CONTACT_POINTS)} variables, 6 equalities, 30 inequalities; "
+    qp = WholeBodyController(robot).qp
+    print(f"whole-body QP: {qp.n} variables, {qp.n_eq} equalities, {qp.n_in} inequalities; "
           f"{args.ticks} ticks per sequence")
-    print(f"{'sequence':<14}{'solver':<10}{'fails':>6}{'solve med':>11}{'p99':>9}{'max':>9}"
+    print(f"{'sequence':<14}{'solver':<20}{'fails':>6}{'retries':>8}{'solve med':>11}{'p99':>9}{'max':>9}"
           f"{'step med':>11}{'p99':>9}{'max':>9}   (us)")
     for single in (False, True):
         for solver in args.solvers:
             s = bench(robot, states, stand, solver, single)
             so, st = s["solve_time"], s["step_time"]
             name = "single stance" if single else "double stance"
-            print(f"{name:<14}{solver:<10}{s['qp_failures']:>6}{so['median_us']:>11.0f}{so['p99_us']:>9.0f}"
-                  f"{so['max_us']:>9.0f}{st['median_us']:>11.0f}{st['p99_us']:>9.0f}{st['max_us']:>9.0f}")
+            print(f"{name:<14}{solver:<20}{s['qp_failures']:>6}{s['cold_retries']:>8}{so['median_us']:>11.0f}"
+                  f"{so['p99_us']:>9.0f}{so['max_us']:>9.0f}{st['median_us']:>11.0f}{st['p99_us']:>9.0f}"
+                  f"{st['max_us']:>9.0f}")
 
 
 if __name__ == "__main__":

@@ -26,10 +26,6 @@ class Link:
     # (ixx, ixy, ixz, iyy, iyz, izz)
     inertia: tuple[float, float, float, float, float, float]
 
-    def inertia_matrix(self) -> np.ndarray:
-        ixx, ixy, ixz, iyy, iyz, izz = self.inertia
-        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-
 
 @dataclass(frozen=True)
 class Joint:
@@ -179,6 +175,10 @@ TOE_XYZ = (0.050, 0.0, -0.025)
 HEEL_XYZ = (-0.035, 0.0, -0.025)
 CONTACT_SPHERE_RADIUS = 0.005
 SOLE_DEPTH = 0.030  # ankle axis to ground when the foot is flat
+# Line-foot centre-of-pressure limits along the foot's x axis, measured from the ankle axis (m): the
+# CoP can move 0.050 m forward (toe) and 0.035 m back (heel); the support is the line between them.
+COP_FORWARD = TOE_XYZ[0]
+COP_BACKWARD = -HEEL_XYZ[0]
 # Contact points in a fixed order used by every module: left toe, left heel, right toe, right heel.
 CONTACT_POINTS: tuple[str, ...] = ("toe_l", "heel_l", "toe_r", "heel_r")
 
@@ -186,6 +186,13 @@ CONTACT_POINTS: tuple[str, ...] = ("toe_l", "heel_l", "toe_r", "heel_r")
 MOTOR_PEAK_TORQUE = 10.5   # N m at the joint-side output of each 9:1 BEAR
 MOTOR_TORQUE_CONSTANT = 0.35  # N m/A at the output (10.5 N m at 30 A)
 ECO_TORQUE_CLAMP = 8.5     # N m, every joint, in the ECO code
+
+# Gravity (m/s^2), as the MuJoCo model and the vendor's controller take it.
+GRAVITY = 9.81
+# The vendor's walking controller holds the CoM this high above the stance sole (m) and plans with a
+# linear inverted pendulum of this height (older releases: 0.355 m). A controller choice, not a
+# property of the robot.
+VENDOR_WALKING_COM_HEIGHT = 0.365
 
 # Named poses of the 16 joints in model order.
 ARM_NOMINAL_R = (-0.7, 1.3, 2.0)

@@ -13,8 +13,6 @@ import numpy as np
 
 from models.bruce_data import JOINT_NAMES
 
-ECO_ORDER: tuple[str, ...] = JOINT_NAMES
-
 
 def permutation(source: Sequence[str], target: Sequence[str]) -> np.ndarray:
     """Index array idx with target_vector = source_vector[idx] (matching by joint name).

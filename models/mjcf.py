@@ -17,7 +17,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from models import bruce_data as bd
-from models.frames import fmt, foot_point_in_ankle_frame, matrix_to_quat_wxyz, rpy_to_matrix
+from models.frames import fmt, foot_point_in_ankle_frame
+from models.rotations import matrix_to_quat_wxyz, rpy_to_matrix
 
 TIMESTEP = 0.001
 FLOOR_FRICTION = (1.0, 0.005, 0.0001)

@@ -8,12 +8,9 @@ model order; :meth:`PinocchioRobot.configuration` converts.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from models.bruce_data import JOINT_NAMES
-from models.frames import unit_quat_matrix
 from models.joint_order import JointOrder, pinocchio_joint_names
 from models.loaders import load_pinocchio
 
@@ -41,17 +38,18 @@ class PinocchioRobot:
 
     def configuration(self, base_pos, base_quat_wxyz, q_joints, base_lin_vel_world=None,
                       base_ang_vel_body=None, qdot_joints=None) -> tuple[np.ndarray, np.ndarray]:
-        """(q, v) in Pinocchio's conventions from bench-style arrays (joints in model order)."""
+        """(q, v) in Pinocchio's conventions from bench-style arrays (joints in model order); the
+        quaternion (w, x, y, z) is normalised."""
         q = np.zeros(self.model.nq)
         q[:3] = base_pos
-        w, x, y, z = (float(c) for c in base_quat_wxyz)
-        norm = math.sqrt(w * w + x * x + y * y + z * z)
-        w, x, y, z = w / norm, x / norm, y / norm, z / norm
-        q[3:7] = (x, y, z, w)
+        w, x, y, z = base_quat_wxyz
+        quat = self.pin.Quaternion(float(w), float(x), float(y), float(z))
+        quat.normalize()
+        q[3:7] = quat.coeffs()
         q[self.q_index] = q_joints
         v = np.zeros(self.model.nv)
         if base_lin_vel_world is not None:
-            v[:3] = unit_quat_matrix(w, x, y, z).T @ np.asarray(base_lin_vel_world)
+            v[:3] = quat.conjugate() * np.asarray(base_lin_vel_world, dtype=float)
         if base_ang_vel_body is not None:
             v[3:6] = base_ang_vel_body
         if qdot_joints is not None:

@@ -13,6 +13,7 @@ from models import bruce_data as bd
 from models.actuation import joint_torque_bounds
 from models.frames import fmt, foot_point_in_ankle_frame
 from models.mjcf import foot_point_frame
+from models.rotations import matrix_to_rpy
 
 JOINT_VELOCITY_LIMIT = 30.0  # rad/s; not published, used only as a URDF field
 
@@ -38,9 +39,7 @@ def _fixed(root: ET.Element, name: str, parent: str, xyz, rpy=(0.0, 0.0, 0.0)) -
 
 
 def _rpy_of(rot) -> tuple[float, float, float]:
-    from scipy.spatial.transform import Rotation
-
-    yaw, pitch, roll = Rotation.from_matrix(rot).as_euler("ZYX")
+    roll, pitch, yaw = matrix_to_rpy(rot)
     return roll, pitch, yaw
 
 

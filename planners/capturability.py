@@ -35,12 +35,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from models.bruce_data import COP_BACKWARD, COP_FORWARD, total_mass
 from planners.config import StepPlannerConfig
 from planners.lip import nominal_dcm_offset, side_sign
 
-#: Line-foot CoP limits relative to the ankle axis [m] (toe 0.050 ahead, heel 0.035 behind).
-COP_FORWARD = 0.050
-COP_BACKWARD = 0.035
+#: BRUCE's mass (kg), the default of the impulse bounds
+MASS = total_mass()
 
 
 def capture_distances(n_steps: int, l_max: float, r_max: float, omega: float,
@@ -155,7 +155,7 @@ class CaptureBound:
 
 
 def max_recoverable_dcm_offset(direction, tau: float, stance_side: str = "r", *,
-                               mass: float = 4.45, n_steps_max: int = 3,
+                               mass: float = MASS, n_steps_max: int = 3,
                                command: tuple[float, float] = (0.0, 0.0),
                                config: StepPlannerConfig | None = None,
                                cop_forward: float = COP_FORWARD,
@@ -192,7 +192,7 @@ def max_recoverable_dcm_offset(direction, tau: float, stance_side: str = "r", *,
     return CaptureBound(direction=u, tau=tau, dcm_margin=best, velocity=v, impulse=impulse, n_steps=best_n)
 
 
-def capturable_impulse(direction, tau: float, mass: float = 4.45, stance_side: str = "r",
+def capturable_impulse(direction, tau: float, mass: float = MASS, stance_side: str = "r",
                        **kwargs) -> float:
     """Largest capturable impulse [N s] at the CoM along ``direction`` at time ``tau`` into a step.
 

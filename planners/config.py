@@ -4,13 +4,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from planners.lip import GRAVITY, lip_omega
-
-#: Back ends accepted by :class:`planners.footstep_planner.DCMStepPlanner`.
-#: ``proxqp_warm`` exists for comparison only: warm-started ProxQP is known to report false
-#: infeasibility on receding-horizon QPs of this kind, so it is never the default.
-SOLVERS = ("daqp", "quadprog", "proxqp", "proxqp_warm", "osqp",
-           "qpsolvers:daqp", "qpsolvers:quadprog", "qpsolvers:proxqp", "qpsolvers:osqp")
+from models.bruce_data import GRAVITY, VENDOR_WALKING_COM_HEIGHT
+from planners.lip import lip_omega
+from planners.qp import check_solver_name
 
 
 def _in_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = False) -> None:
@@ -24,7 +20,8 @@ def _in_range(name: str, value: float, lo: float, hi: float, *, lo_open: bool = 
 class StepPlannerConfig:
     """Planner parameters. Lengths in m, times in s, angles in rad.
 
-    z_com: constant CoM height of the LIP, sets omega = sqrt(gravity / z_com).
+    z_com: constant CoM height of the LIP, sets omega = sqrt(gravity / z_com); the vendor's walking
+        CoM height by default (models.bruce_data.VENDOR_WALKING_COM_HEIGHT).
     step_time: nominal step duration Ts; step_time_min / step_time_max bound the current step's
         duration through exp(omega Tmin) <= sigma <= exp(omega Tmax).
     foot_separation: nominal lateral distance dy between consecutive footholds.
@@ -35,10 +32,13 @@ class StepPlannerConfig:
     max_step_yaw: per-step heading change limit; the heading advances by
         clip(yaw_rate * Ts, +-max_step_yaw) per planned step.
     freeze_time: in the last ``freeze_time`` of a step the previous plan is kept (not re-solved).
-    solver: QP back end, one of :data:`SOLVERS`.
+    solver: QP back end, one of :data:`planners.qp.SOLVERS` (or 'qpsolvers:<name>'). DAQP is exact
+        and the fastest here; warm-started ProxQP ('proxqp') often reports these receding-horizon
+        QPs as infeasible and then pays for a cold retry.
+    solver_eps: tolerance of the iterative back ends (ProxQP, OSQP).
     """
 
-    z_com: float = 0.365
+    z_com: float = VENDOR_WALKING_COM_HEIGHT
     gravity: float = GRAVITY
     step_time: float = 0.24
     step_time_min: float = 0.20
@@ -54,6 +54,7 @@ class StepPlannerConfig:
     max_step_yaw: float = 0.5
     freeze_time: float = 0.05
     solver: str = "daqp"
+    solver_eps: float = 1e-9
 
     def __post_init__(self) -> None:
         _in_range("z_com", self.z_com, 0.05, 2.0)
@@ -71,15 +72,10 @@ class StepPlannerConfig:
         _in_range("hessian_reg", self.hessian_reg, 0.0, 1.0)
         _in_range("max_step_yaw", self.max_step_yaw, 0.0, math.pi / 2)
         _in_range("freeze_time", self.freeze_time, 0.0, self.step_time_min)
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        check_solver_name(self.solver, "solver")
+        _in_range("solver_eps", self.solver_eps, 0.0, 1e-2, lo_open=True)
 
     @property
     def omega(self) -> float:
         """LIP natural frequency sqrt(g / z_com) [1/s]."""
         return lip_omega(self.z_com, self.gravity)
-
-    @property
-    def sigma_nominal(self) -> float:
-        """exp(omega Ts)."""
-        return math.exp(self.omega * self.step_time)

@@ -33,9 +33,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from models.rotations import rot2
 from planners.config import StepPlannerConfig
-from planners.lip import nominal_dcm_offset, rot2, side_sign
-from planners.qp_backends import QPBackend, make_backend
+from planners.lip import nominal_dcm_offset, side_sign
+from planners.qp import QP, QPSolver, make_solver
 
 N_STEPS = 3
 N_VAR = 13
@@ -99,10 +100,12 @@ def _other(side: str) -> str:
 class DCMStepPlanner:
     """Receding-horizon DCM footstep + timing planner; the QP is built once and updated in place."""
 
-    def __init__(self, config: StepPlannerConfig | None = None, backend: QPBackend | None = None):
-        """``backend`` overrides ``config.solver`` with a ready-made back end (e.g. other settings).
+    def __init__(self, config: StepPlannerConfig | None = None, solver_options: dict | None = None):
+        """``solver_options`` go to :func:`planners.qp.make_solver` with ``config.solver`` (e.g.
+        ``{"max_iter": 25}``); the default tolerance is ``config.solver_eps``.
 
-        Set ``qp_log`` to a list to record (f, A, lower, upper) of every QP actually solved.
+        Set ``qp_log`` to a list to record (f, A, lower, upper) of every QP actually solved: the
+        stacked rows [equalities; inequalities] and their bounds (lower = upper on the first N_EQ).
         """
         self.config = config or StepPlannerConfig()
         self.qp_log: list | None = None
@@ -118,21 +121,16 @@ class DCMStepPlanner:
             M[6 + 2 * k:8 + 2 * k, _B[k]:_B[k] + 2] = np.eye(2)
         M[_S, _S] = 1.0
         w = np.array([cfg.weight_footstep] * 6 + [cfg.weight_dcm_offset] * 6 + [cfg.weight_sigma])
-        self._H = 2.0 * M.T @ (w[:, None] * M) + cfg.hessian_reg * np.eye(N_VAR)
+        # the QP's data, written in place: rows = [A; C] (equalities first), bounds lower / upper
+        self._qp = qp = QP(N_VAR, N_EQ, N_ROWS - N_EQ)
+        qp.H[:] = 2.0 * M.T @ (w[:, None] * M) + cfg.hessian_reg * np.eye(N_VAR)
         self._G = -2.0 * M.T * w[None, :]  # f = G @ target
-        self._A = np.zeros((N_ROWS, N_VAR))
-        self._lower = np.zeros(N_ROWS)
-        self._upper = np.zeros(N_ROWS)
+        self._A, self._lower, self._upper, self._f = qp.rows, qp.lower, qp.upper, qp.g
         self._target = np.zeros(N_VAR)
-        self._f = np.zeros(N_VAR)
         self._fill_constant_rows()
-        mask_A = self._A.copy()
-        self._fill_varying_rows(np.array([1.0, 1.0]), np.array([0.3, 0.7, 1.1]))
-        A_mask = (self._A != 0.0) | (mask_A != 0.0)
-        self._backend = backend if backend is not None else make_backend(cfg.solver)
+        options = {"eps": cfg.solver_eps, **(solver_options or {})}
+        self._solver = make_solver(cfg.solver, qp, **options)
         self._nominal_key = None
-        self._build_nominal_data(np.zeros(2), "r", 0.0, 0.0, (0.0, 0.0, 0.0), np.array([0.0, 0.0]))
-        self._backend.setup(self._H, self._f, self._A, self._lower, self._upper, N_EQ, A_mask)
         self.stats = PlannerStats()
         self._prev: StepPlanResult | None = None
 
@@ -150,19 +148,15 @@ class DCMStepPlanner:
                 A[r, _B[k - 1] + i] = -E
         A[12, _S] = 1.0
 
-    def _fill_varying_rows(self, c: np.ndarray, thetas: np.ndarray) -> None:
-        """c = b_tau exp(-omega tau) (sigma column); heading-frame step rows for stance headings."""
+    def _fill_heading_rows(self, thetas: np.ndarray) -> None:
+        """Step k's reachability rows R(theta_k)' (p_{k+1} - p_k) for the stance headings theta_k."""
         A = self._A
-        A[0, _S] = -c[0]
-        A[1, _S] = -c[1]
         for k in range(N_STEPS):
-            ct, st = math.cos(thetas[k]), math.sin(thetas[k])
-            rx, ry = 6 + 2 * k, 7 + 2 * k
-            A[rx, _P[k]:_P[k] + 2] = (ct, st)
-            A[ry, _P[k]:_P[k] + 2] = (-st, ct)
+            rt = rot2(thetas[k]).T
+            rows = slice(6 + 2 * k, 8 + 2 * k)
+            A[rows, _P[k]:_P[k] + 2] = rt
             if k > 0:
-                A[rx, _P[k - 1]:_P[k - 1] + 2] = (-ct, -st)
-                A[ry, _P[k - 1]:_P[k - 1] + 2] = (st, -ct)
+                A[rows, _P[k - 1]:_P[k - 1] + 2] = -rt
 
     def headings(self, heading: float, yaw_rate: float) -> np.ndarray:
         """Stance-foot heading of steps 0..3 (0 = current stance) [rad]."""
@@ -184,13 +178,14 @@ class DCMStepPlanner:
         dP = self._E * B[:-1] - B[1:]
         return thetas, B, dP
 
-    def _build_nominal_data(self, stance_xy, stance_side, tau, heading, command, b_tau) -> tuple:
+    def _build_nominal_data(self, p0, stance_side, tau, heading, command, xi_xy, p0_xy) -> tuple:
+        """Write the QP for stance ankle p0 (array; xy floats p0_xy) and DCM xi_xy (floats)."""
         cfg, w = self.config, self.omega
-        key = (stance_side, float(heading), tuple(command))
+        key = (stance_side, heading, command)
         if key != self._nominal_key:
             # everything that depends only on side, heading and command: rebuilt once per step
             thetas, B, dP = self.nominal(stance_side, heading, command)
-            self._fill_varying_rows(np.zeros(2), thetas)
+            self._fill_heading_rows(thetas)
             s = side_sign(stance_side)
             for k in range(N_STEPS):
                 lat = (cfg.lateral_min, cfg.lateral_max) if s > 0 else (-cfg.lateral_max, -cfg.lateral_min)
@@ -205,19 +200,19 @@ class DCMStepPlanner:
             self._nominal_cache = (thetas, B, dP)
             self._nominal_key = key
         thetas, B, dP = self._nominal_cache
-        c = np.asarray(b_tau, dtype=float) * math.exp(-w * tau)
-        self._A[0, _S] = -c[0]
-        self._A[1, _S] = -c[1]
-        self._lower[0:2] = stance_xy
-        self._lower[2:6] = 0.0
-        self._upper[0:6] = self._lower[0:6]
+        # sigma column of the current step's equalities: -b_tau exp(-omega tau); their right-hand
+        # side is p0 (rows 2..5 keep their zero right-hand side)
+        decay = math.exp(-w * tau)
+        self._A[0, _S] = -((xi_xy[0] - p0_xy[0]) * decay)
+        self._A[1, _S] = -((xi_xy[1] - p0_xy[1]) * decay)
+        self._lower[0:2] = p0
         # the first step's bounds move with the stance foot
-        shift = self._R0T @ stance_xy
-        self._lower[6:8] = self._step0_bounds[0] + shift
-        self._upper[6:8] = self._step0_bounds[1] + shift
-        self._lower[12] = math.exp(w * max(cfg.step_time_min, tau))
-        self._upper[12] = math.exp(w * max(cfg.step_time_max, tau))
-        self._target[0:2] = stance_xy + dP[0]
+        shift = self._R0T @ p0
+        np.add(self._step0_bounds[0], shift, out=self._lower[6:8])
+        np.add(self._step0_bounds[1], shift, out=self._upper[6:8])
+        self._sigma_bounds = (math.exp(w * max(cfg.step_time_min, tau)), math.exp(w * max(cfg.step_time_max, tau)))
+        self._lower[12], self._upper[12] = self._sigma_bounds
+        np.add(p0, dP[0], out=self._target[0:2])
         np.matmul(self._G, self._target, out=self._f)
         return thetas, B, dP
 
@@ -232,9 +227,12 @@ class DCMStepPlanner:
         self._prev = None
 
     def _same_step(self, stance_xy, stance_side, tau) -> bool:
+        """Is the previous plan's step the current one (same stance foot, same place, later)?"""
         p = self._prev
-        return (p is not None and p.stance_side == stance_side and tau >= p.tau - 1e-12
-                and float(np.max(np.abs(p.stance_xy - stance_xy))) < 1e-9)
+        if p is None or p.stance_side != stance_side or tau < p.tau - 1e-12:
+            return False
+        (x0, y0), (x1, y1) = p.stance_xy.tolist(), stance_xy
+        return max(abs(x0 - x1), abs(y0 - y1)) < 1e-9
 
     def solve(self, dcm_xy, stance_xy, stance_side: str, tau: float, heading: float = 0.0,
               command=(0.0, 0.0, 0.0)) -> StepPlanResult:
@@ -247,13 +245,15 @@ class DCMStepPlanner:
         """
         t0 = time.perf_counter()
         xi = np.asarray(dcm_xy, dtype=float).reshape(-1)
-        p0 = np.asarray(stance_xy, dtype=float).reshape(-1)
+        p0 = np.array(stance_xy, dtype=float).reshape(-1)
         if xi.shape != (2,) or p0.shape != (2,):
             raise ValueError(f"dcm_xy and stance_xy must be xy pairs, got shapes {xi.shape}, {p0.shape}")
         cmd = tuple(float(v) for v in command)
         if len(cmd) != 3:
             raise ValueError(f"command must be (vx, vy, yaw_rate), got {command!r}")
-        if not all(map(math.isfinite, (xi[0], xi[1], p0[0], p0[1], *cmd, tau, heading))):
+        xi_xy, p0_xy = xi.tolist(), p0.tolist()
+        tau, heading = float(tau), float(heading)
+        if not all(map(math.isfinite, (*xi_xy, *p0_xy, *cmd, tau, heading))):
             raise ValueError("dcm_xy, stance_xy, tau, heading and command must be finite")
         if tau < 0.0:
             raise ValueError(f"tau (time into the step) must be >= 0 s, got {tau}")
@@ -261,7 +261,7 @@ class DCMStepPlanner:
         self.stats.n_calls += 1
         cfg = self.config
 
-        if self._same_step(p0, stance_side, tau) and self._prev.step_duration - tau <= cfg.freeze_time:
+        if self._same_step(p0_xy, stance_side, tau) and self._prev.step_duration - tau <= cfg.freeze_time:
             self.stats.n_frozen += 1
             res = replace(self._prev, status="frozen", success=True, tau=tau,
                           step_time_remaining=max(self._prev.step_duration - tau, 0.0),
@@ -269,21 +269,22 @@ class DCMStepPlanner:
             self._prev = res
             return res
 
-        thetas, B, dP = self._build_nominal_data(p0, stance_side, tau, heading, cmd, xi - p0)
+        thetas, B, dP = self._build_nominal_data(p0, stance_side, tau, heading, cmd, xi_xy, p0_xy)
         if self.qp_log is not None:
+            self._upper[:N_EQ] = self._lower[:N_EQ]
             self.qp_log.append((self._f.copy(), self._A.copy(), self._lower.copy(), self._upper.copy()))
-        x, ok = self._backend.solve(self._f, self._A, self._lower, self._upper)
-        if ok and not math.isfinite(float(x @ x)):
-            ok = False
+        x, ok = self._solver.solve()
         if ok:
-            sigma = min(max(float(x[_S]), self._lower[12]), self._upper[12])
+            lo, hi = self._sigma_bounds
+            sigma = min(max(float(x[_S]), lo), hi)
             t_step = math.log(sigma) / self.omega
-            sides = (_other(stance_side), stance_side, _other(stance_side))
+            other = _other(stance_side)
+            plan = x[:12].reshape(6, 2).copy()
             res = StepPlanResult(
-                footholds=x[:6].reshape(3, 2).copy(), dcm_offsets=x[6:12].reshape(3, 2).copy(),
-                headings=thetas[1:].copy(), footholds_side=sides, step_duration=t_step,
+                footholds=plan[:3], dcm_offsets=plan[3:], headings=thetas[1:].copy(),
+                footholds_side=(other, stance_side, other), step_duration=t_step,
                 step_time_remaining=max(t_step - tau, 0.0), sigma=sigma, status="solved", success=True,
-                solve_time_s=0.0, stance_xy=p0.copy(), stance_side=stance_side, tau=float(tau))
+                solve_time_s=0.0, stance_xy=p0, stance_side=stance_side, tau=tau)
             self.stats.n_solved += 1
         else:
             self.stats.n_failures += 1
@@ -298,7 +299,7 @@ class DCMStepPlanner:
         cfg, prev = self.config, self._prev
         sides = (_other(stance_side), stance_side, _other(stance_side))
         t_nom = max(cfg.step_time, tau)
-        if prev is not None and self._same_step(p0, stance_side, tau):
+        if prev is not None and self._same_step(p0.tolist(), stance_side, tau):
             feet, offs, heads, t_step = prev.footholds, prev.dcm_offsets, prev.headings, prev.step_duration
             t_step = max(t_step, tau)
         elif prev is not None and prev.stance_side != stance_side:
@@ -320,13 +321,17 @@ class DCMStepPlanner:
 
     # ----------------------------------------------------------------------------- helpers
     @property
-    def backend(self) -> QPBackend:
-        return self._backend
+    def solver(self) -> QPSolver:
+        """The QP back end (planners.qp); its ``failures`` and ``cold_retries`` count solves."""
+        return self._solver
 
     def qp_data(self) -> dict:
-        """Copy of the current QP (H, f, A, lower, upper, n_eq) for cross-checks."""
-        return dict(H=self._H.copy(), f=self._f.copy(), A=self._A.copy(), lower=self._lower.copy(),
-                    upper=self._upper.copy(), n_eq=N_EQ)
+        """Copy of the current QP (H, f, stacked rows A, lower, upper, n_eq) for cross-checks."""
+        qp = self._qp
+        upper = qp.upper.copy()
+        upper[:N_EQ] = qp.b
+        return dict(H=qp.H.copy(), f=qp.g.copy(), A=qp.rows.copy(), lower=qp.lower.copy(), upper=upper,
+                    n_eq=N_EQ)
 
     def nominal_dcm(self, stance_xy, stance_side: str, tau: float, heading: float = 0.0,
                     command=(0.0, 0.0, 0.0)) -> np.ndarray:

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-GRAVITY = 9.81
+from models.bruce_data import GRAVITY
 
 
 def lip_omega(z_com: float, gravity: float = GRAVITY) -> float:
@@ -139,8 +139,3 @@ def nominal_dcm_offset(vx: float, vy: float, step_time: float, foot_separation: 
     return np.array([vx * step_time / (e - 1.0),
                      vy * step_time / (e - 1.0) + s * foot_separation / (e + 1.0)])
 
-
-def rot2(theta: float) -> np.ndarray:
-    """2-D rotation matrix R(theta) mapping heading-frame vectors to the world frame."""
-    c, s = math.cos(theta), math.sin(theta)
-    return np.array([[c, -s], [s, c]])

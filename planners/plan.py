@@ -15,9 +15,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from models.bruce_data import COP_BACKWARD, COP_FORWARD, SOLE_DEPTH
+from models.rotations import rot2
 from planners.config import StepPlannerConfig
 from planners.footstep_planner import DCMStepPlanner
-from planners.lip import com_propagate, rot2
+from planners.lip import com_propagate
 from planners.swing import QuinticSwing, SwingConfig
 
 _ARRAYS = ("step_side", "step_xy", "step_yaw", "step_t_start", "step_t_end",
@@ -55,10 +57,6 @@ class WalkPlan:
     step_duration: np.ndarray
     meta: dict = field(default_factory=dict)
 
-    @property
-    def n_footsteps(self) -> int:
-        return int(len(self.step_side))
-
     def save(self, path) -> None:
         """Write every array and the JSON-encoded meta into one .npz file."""
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
@@ -84,8 +82,8 @@ class WalkPlan:
         fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
         ax = axes[0]
         for side, xy, yaw in zip(self.step_side, self.step_xy, self.step_yaw):
-            d = rot2(float(yaw)) @ np.array([0.05, 0.0])
-            h = rot2(float(yaw)) @ np.array([-0.035, 0.0])
+            d = rot2(float(yaw)) @ np.array([COP_FORWARD, 0.0])
+            h = rot2(float(yaw)) @ np.array([-COP_BACKWARD, 0.0])
             color = "tab:blue" if side == "l" else "tab:red"
             ax.plot([xy[0] + h[0], xy[0] + d[0]], [xy[1] + h[1], xy[1] + d[1]], color=color, lw=3)
         ax.plot(self.com[:, 0], self.com[:, 1], "k-", lw=1, label="CoM")
@@ -120,15 +118,16 @@ def _command_at(commands: np.ndarray, t: float) -> np.ndarray:
 
 
 def _support_box(p_a, p_b, heading):
-    """Double-support CoP box in the heading frame spanned by two line feet (toe 0.05, heel 0.035)."""
+    """Double-support CoP box in the heading frame spanned by two line feet (ankle axes p_a, p_b;
+    each foot's support runs from COP_BACKWARD behind to COP_FORWARD ahead of its ankle)."""
     R = rot2(heading)
     pts = np.array([R.T @ p for p in (p_a, p_b)])
-    return (pts[:, 0].min() - 0.035, pts[:, 0].max() + 0.05, pts[:, 1].min(), pts[:, 1].max()), R
+    return (pts[:, 0].min() - COP_BACKWARD, pts[:, 0].max() + COP_FORWARD, pts[:, 1].min(), pts[:, 1].max()), R
 
 
 def plan_offline(commands, duration: float, config: StepPlannerConfig | None = None, *,
                  dt: float = 0.002, swing_config: SwingConfig | None = None,
-                 ankle_height: float = 0.024, command_filter: float = 0.5,
+                 ankle_height: float = SOLE_DEPTH, command_filter: float = 0.5,
                  standing_gain: float = 8.0, dcm_noise_std: float = 0.0, velocity_kick_std: float = 0.0,
                  kick_interval: float = 0.5, seed: int = 0, stop_when_idle: bool = True,
                  fall_distance: float = 0.5, planner: DCMStepPlanner | None = None) -> WalkPlan:
@@ -137,6 +136,8 @@ def plan_offline(commands, duration: float, config: StepPlannerConfig | None = N
     commands: sequence of (t, vx, vy, yaw_rate) [s, m/s, m/s, rad/s], each holding until the next;
         the robot stands (double support) while the command is zero and starts walking when it is not.
     duration: plan length [s]; dt: replan / sample period [s] (0.002 = 500 Hz).
+    ankle_height: ankle z of a foot flat on the ground [m] (the model's SOLE_DEPTH), the swing
+        curves' start and end height.
     command_filter: per-step low-pass c <- c + a (cmd - c) applied at every touchdown.
     standing_gain: DCM convergence rate [1/s] in double support (CoP = xi + gain/omega (xi - xi_ref),
         clipped to the support box).

@@ -15,9 +15,9 @@ import numpy as np
 from planners.config import StepPlannerConfig
 from planners.footstep_planner import N_EQ, DCMStepPlanner
 from planners.plan import plan_offline
-from planners.qp_backends import make_backend
+from planners.qp import QP, make_solver
 
-DEFAULT_SOLVERS = ("daqp", "quadprog", "proxqp", "proxqp_warm", "osqp")
+DEFAULT_SOLVERS = ("daqp", "quadprog", "proxqp", "proxqp_cold", "osqp")
 
 #: command sequence of the recorded walk: (t, vx, vy, yaw_rate)
 WALK_COMMANDS = ((0.0, 0.15, 0.0, 0.0), (1.5, 0.1, 0.08, 0.0), (2.5, 0.05, -0.05, 0.4),
@@ -44,22 +44,27 @@ def record_replan_sequence(n_solves: int = 2000, seed: int = 0, velocity_kick_st
     return planner.qp_data()["H"], seq
 
 
-def replay(H, sequence, solver: str):
-    """Solve every QP of ``sequence`` with one back end built once; returns (X, ok, times_s)."""
-    f0, A0, lo0, up0 = sequence[0]
-    mask = np.zeros_like(A0, dtype=bool)
-    for _, A, _, _ in sequence:
-        mask |= A != 0.0
-    backend = make_backend(solver)
-    backend.setup(H, f0, A0, lo0, up0, N_EQ, mask)
-    X = np.full((len(sequence), H.shape[0]), np.nan)
+def replay(H, sequence, solver: str, **options):
+    """Solve every QP of ``sequence`` with one back end built once (``options`` go to
+    :func:`planners.qp.make_solver`, the planner's tolerance by default); returns
+    (X, ok, times_s, solver). The times cover copying the tick's data in and the solve."""
+    n, m = H.shape[0], sequence[0][1].shape[0]
+    qp = QP(n, N_EQ, m - N_EQ)
+    qp.H[:] = H
+    options = {"eps": StepPlannerConfig().solver_eps, **options}
+    backend = make_solver(solver, qp, **options)
+    X = np.full((len(sequence), n), np.nan)
     ok = np.zeros(len(sequence), dtype=bool)
     times = np.empty(len(sequence))
     for i, (f, A, lo, up) in enumerate(sequence):
         t0 = time.perf_counter()
-        x, good = backend.solve(f, A, lo, up)
+        qp.g[:] = f
+        qp.rows[:] = A
+        qp.lower[:] = lo
+        qp.upper[:] = up
+        x, good = backend.solve()
         times[i] = time.perf_counter() - t0
         ok[i] = good
         if good:
             X[i] = x
-    return X, ok, times
+    return X, ok, times, backend

@@ -197,23 +197,23 @@ class _SwingBase:
         self.t_apex = float(t0) + cfg.apex_time
         self.z_apex = float(stance_ankle_z) + cfg.apex_height
         self._set_target(target, t_end)
-        self._solve_from(self.t_start, pos0, vel0, acc0)
+        self._solve_from(self.t_start, pos0.tolist(), vel0.tolist(), acc0.tolist())
 
     def _set_target(self, target, t_end):
         cfg = self.config
-        target = np.asarray(target, dtype=float).reshape(3)
-        self.target = target.copy()
+        target = np.array(target, dtype=float).reshape(3)
+        self.target = target
+        self._target_xyz = target.tolist()
         # the down segment needs some time after the apex
         self.t_end = max(float(t_end), self.t_apex + cfg.min_horizon)
         self.z_touchdown = float(target[2]) - cfg.touchdown_depth
 
-    def _solve_from(self, t, pos, vel, acc):
+    def _solve_from(self, t, pos: list, vel: list, acc: list):
+        """Re-fit the segments from the state (pos, vel, acc: lists of 3 floats) at time t."""
         cfg = self.config
         seg = self._segment.from_axes
-        # the end states as lists of floats: the segments are fitted per axis
-        pos, vel, acc = np.asarray(pos).tolist(), np.asarray(vel).tolist(), np.asarray(acc).tolist()
         z2 = [0.0, 0.0]
-        self._xy = seg(t, self.t_end, pos[:2], vel[:2], acc[:2], self.target[:2].tolist(), z2, z2)
+        self._xy = seg(t, self.t_end, pos[:2], vel[:2], acc[:2], self._target_xyz[:2], z2, z2)
         if t < self.t_apex:
             if self.t_apex - t >= cfg.min_horizon or self._z_up is None:
                 self._z_up = seg(t, self.t_apex, pos[2:], vel[2:], acc[2:], [self.z_apex], [0.0], [0.0])
@@ -230,7 +230,7 @@ class _SwingBase:
             raise RuntimeError("call start() before update()")
         if t >= self.t_end - self.config.min_horizon:
             return  # touchdown is imminent or late: keep the curve (and the descent)
-        pos, vel, acc = self.sample(t)
+        pos, vel, acc = self._sample_lists(t)
         new_end = self.t_end if t_end is None else max(float(t_end), t + self.config.min_horizon)
         self._set_target(self.target if target is None else target, new_end)
         self._solve_from(t, pos, vel, acc)
@@ -239,14 +239,19 @@ class _SwingBase:
         """Desired ankle position [m], velocity [m/s] and acceleration [m/s^2] at time t."""
         if not self.started:
             raise RuntimeError("call start() before sample()")
+        pos, vel, acc = self._sample_lists(t)
+        return np.array(pos), np.array(vel), np.array(acc)
+
+    def _sample_lists(self, t: float) -> tuple[list, list, list]:
+        """:meth:`sample` as lists of floats."""
         if t > self.t_end:
             v = self.config.late_descent_speed
-            pos = np.array([self.target[0], self.target[1], self.z_touchdown - v * (t - self.t_end)])
-            return pos, np.array([0.0, 0.0, -v]), np.zeros(3)
+            x, y, _ = self._target_xyz
+            return [x, y, self.z_touchdown - v * (t - self.t_end)], [0.0, 0.0, -v], [0.0, 0.0, 0.0]
         pxy, vxy, axy = self._xy.sample_floats(t)
         seg_z = self._z_up if (self._z_up is not None and t < self.t_apex) else self._z_down
         pz, vz, az = seg_z.sample_floats(t)
-        return np.array(pxy + pz), np.array(vxy + vz), np.array(axy + az)
+        return pxy + pz, vxy + vz, axy + az
 
 
 class QuinticSwing(_SwingBase):

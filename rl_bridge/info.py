@@ -28,11 +28,3 @@ def policy_info(path: Path | str) -> dict:
     ]
     info["action_ok"] = policy.action_dim == 10
     return info
-
-
-def format_info(info: dict) -> str:
-    """Human-readable lines for the command line."""
-    lines = [f"{k}: {v}" for k, v in info.items() if k not in ("std",)]
-    if "std" in info:
-        lines.append("std: " + ", ".join(f"{s:.3g}" for s in info["std"]))
-    return "\n".join(lines)

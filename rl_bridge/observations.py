@@ -28,7 +28,7 @@ the layout instead of being written out by hand for every layout.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from math import pi
 
@@ -36,7 +36,7 @@ import numpy as np
 
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
-from models.frames import quat_wxyz_to_matrix
+from models.rotations import quat_wxyz_to_matrix, quat_wxyz_to_rpy, rpy_to_quat_wxyz
 
 N_LEG = bd.N_LEG
 ECO_GAIT_PERIOD = 0.55  # s, the gait clock of the ECO policy
@@ -172,24 +172,10 @@ class ObservationBuilder:
 
 #: world-from-body rotation of a (w, x, y, z) quaternion, normalised (one implementation project-wide)
 quat_to_matrix = quat_wxyz_to_matrix
-
-
-def quat_to_rpy(quat_wxyz: Sequence[float]) -> np.ndarray:
-    """ZYX Euler angles (roll, pitch, yaw) in rad of R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r = quat_to_matrix(quat_wxyz)
-    roll = np.arctan2(r[2, 1], r[2, 2])
-    pitch = np.arcsin(np.clip(-r[2, 0], -1.0, 1.0))
-    yaw = np.arctan2(r[1, 0], r[0, 0])
-    return np.array([roll, pitch, yaw])
-
-
-def rpy_to_quat(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """Quaternion (w, x, y, z) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
-    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
-    return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+#: ZYX Euler angles (roll, pitch, yaw) in rad of R = Rz(yaw) Ry(pitch) Rx(roll) of a (w, x, y, z) quaternion
+quat_to_rpy = quat_wxyz_to_rpy
+#: quaternion (w, x, y, z), w >= 0, of R = Rz(yaw) Ry(pitch) Rx(roll)
+rpy_to_quat = rpy_to_quat_wxyz
 
 
 # --- extractors ------------------------------------------------------------------------------------

@@ -12,7 +12,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-SOLVERS = ("proxqp", "osqp", "daqp", "quadprog")
+from planners.qp import SOLVERS, check_solver_name
+
+__all__ = ["JointFeedbackConfig", "SOLVERS", "WBCConfig", "standing_wbc_config"]
 
 
 def _check_range(owner: str, name: str, value, lo: float, hi: float) -> None:
@@ -41,7 +43,9 @@ class WBCConfig:
       posture (legs) and arm hold: joint PD accelerations, weights w_posture and w_arm_hold.
     Regularization: reg_vdot on every acceleration, reg_force on every force component.
     Contacts: friction pyramid mu, stance normal force in [fz_min, fz_max] N.
-    Solver: one of SOLVERS; solver_eps the absolute/relative tolerance of the iterative back ends.
+    Solver: a planners.qp back end (one of SOLVERS, or 'qpsolvers:<name>' for cross-checks);
+    solver_eps the tolerance of the iterative back ends; solver_max_iter their iteration limit
+    (None: the back end's default).
     """
 
     # centroidal angular momentum
@@ -83,9 +87,9 @@ class WBCConfig:
     # torque envelope: motor peak (N m); None keeps models.actuation's figure
     motor_peak: float | None = None
     # solver
-    solver: str = "proxqp"
+    solver: str = "daqp"
     solver_eps: float = 1e-6
-    solver_max_iter: int = 1000
+    solver_max_iter: int | None = None
     timing_window: int = 200_000
 
     def __post_init__(self):
@@ -109,10 +113,10 @@ class WBCConfig:
             raise ValueError(f"{o}.fz_min={self.fz_min} must not exceed fz_max={self.fz_max}")
         if self.motor_peak is not None:
             _check_range(o, "motor_peak", self.motor_peak, 0.0, 1e3)
-        if self.solver not in SOLVERS:
-            raise ValueError(f"{o}.solver={self.solver!r} is not one of {SOLVERS}")
+        check_solver_name(self.solver, f"{o}.solver")
         _check_range(o, "solver_eps", self.solver_eps, 1e-12, 1e-1)
-        _check_range(o, "solver_max_iter", self.solver_max_iter, 1, 1e6)
+        if self.solver_max_iter is not None:
+            _check_range(o, "solver_max_iter", self.solver_max_iter, 1, 1e6)
         _check_range(o, "timing_window", self.timing_window, 1, 1e8)
 
     def to_dict(self) -> dict:

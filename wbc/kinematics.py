@@ -23,7 +23,14 @@ SOLE_FRAMES = {"l": "sole_l", "r": "sole_r"}
 
 
 class WBCKinematics:
-    """Pinocchio model copy (with contact frames) and data, updated once per tick by :meth:`update`."""
+    """Pinocchio model copy (with contact frames) and data, updated once per tick by :meth:`update`.
+
+    After an update: M (nv x nv, symmetric), h (bias forces), Ag (centroidal momentum matrix), hg,
+    dAg_v (= dA_g/dt v), com, vcom, base_rot (world from base) are read-only views of Pinocchio's
+    data, overwritten by the next update (copy what must outlive the tick); Jc (stacked contact
+    point Jacobians, world axes) and contact_drift are arrays of this object, contact_pos is
+    computed when read.
+    """
 
     def __init__(self, robot, contact_radius: float = bd.CONTACT_SPHERE_RADIUS):
         pin = robot.pin
@@ -40,7 +47,7 @@ class WBCKinematics:
             frame = pin.Frame(name + CONTACT_FRAME_SUFFIX, parent.parentJoint, fid,
                               parent.placement * below, pin.FrameType.OP_FRAME)
             self.contact_frames.append(self.model.addFrame(frame, False))
-        self.data = self.model.createData()
+        self.data = data = self.model.createData()
         self.nv = self.model.nv
         self.nq = self.model.nq
         self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
@@ -52,26 +59,31 @@ class WBCKinematics:
         self._zero_a = np.zeros(self.nv)
         self.q = pin.neutral(self.model)
         self.v = np.zeros(self.nv)
-        self.M = np.zeros((self.nv, self.nv))
-        self.h = np.zeros(self.nv)
-        self.Ag = np.zeros((6, self.nv))
-        self.dAg_v = np.zeros(6)
-        self.hg = np.zeros(6)
-        self.com = np.zeros(3)
-        self.vcom = np.zeros(3)
-        self.Jc = np.zeros((3 * len(bd.CONTACT_POINTS), self.nv))
-        self.contact_drift = np.zeros(3 * len(bd.CONTACT_POINTS))
-        self.contact_pos = np.zeros((len(bd.CONTACT_POINTS), 3))
-        self._base_rot = np.eye(3)
+        # Pinocchio's own arrays, read in place (numpy views of the data's members: valid as long as
+        # ``data`` lives, updated by every update()); M as the transpose view of data.M, which is
+        # C-contiguous, and symmetric once the triangle Pinocchio leaves empty (if any) is mirrored
+        self.M = data.M.T
+        self.h = data.nle
+        self.Ag = data.Ag
+        self.hg = data.hg.vector
+        self.dAg_v = data.dhg.vector
+        self.com = data.com[0]
+        self.vcom = data.vcom[0]
+        self.base_rot = data.oMi[1].rotation
+        n_pts = len(bd.CONTACT_POINTS)
+        self.Jc = np.zeros((3 * n_pts, self.nv))
+        self.contact_drift = np.zeros(3 * n_pts)
         self._contact_rows = [slice(3 * k, 3 * k + 3) for k in range(len(self.contact_frames))]
         # flat indices of the strict lower triangle of M and of their mirror entries above the diagonal
         rows, cols = np.tril_indices(self.nv, -1)
         self._lower_flat = rows * self.nv + cols
         self._mirror_flat = cols * self.nv + rows
-        # copies of the (q, v) of the last update, for is_current()
-        self._q_seen = np.zeros(self.nq)
-        self._v_seen = np.zeros(self.nv)
-        self._seen = False
+        # the bytes of the (q, v) of the last update, for is_current()
+        self._seen = None
+        # does computeAllTerms fill the whole of M (Pinocchio 4) or its upper triangle only?
+        probe = pin.randomConfiguration(self.model, -np.ones(self.nq), np.ones(self.nq))
+        pin.computeAllTerms(self.model, data, probe, np.zeros(self.nv))
+        self._mirror_M = not np.array_equal(data.M, data.M.T)
 
     def frame_id(self, name: str) -> int:
         fid = self._frame_ids.get(name)
@@ -91,38 +103,30 @@ class WBCKinematics:
         pin, model, data = self.pin, self.model, self.data
         self.q = q
         self.v = v
-        np.copyto(self._q_seen, q)
-        np.copyto(self._v_seen, v)
-        self._seen = True
+        self._seen = (q.tobytes(), v.tobytes())
         pin.computeAllTerms(model, data, q, v)
-        M = self.M
-        np.copyto(M, data.M)
-        # Pinocchio fills only the upper triangle of M
-        flat = M.reshape(-1)
-        flat[self._lower_flat] = flat[self._mirror_flat]
-        np.copyto(self.h, data.nle)
-        np.copyto(self.Ag, data.Ag)
-        np.copyto(self.hg, data.hg.vector)
-        np.copyto(self.com, data.com[0])
-        np.copyto(self.vcom, data.vcom[0])
-        np.copyto(self._base_rot, data.oMi[1].rotation)
+        if self._mirror_M:
+            # M^T's strict lower triangle (M's upper one) into M^T's upper triangle
+            flat = self.M.reshape(-1)
+            flat[self._mirror_flat] = flat[self._lower_flat]
         # same forward pass at vdot = 0 as above, so data.a keeps the drift accelerations
         pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_a)
-        np.copyto(self.dAg_v, data.dhg.vector)
         pin.updateFramePlacements(model, data)
         lwa = self._lwa
-        Jc, drift, pos = self.Jc, self.contact_drift, self.contact_pos
-        oMf = data.oMf
-        for k, fid in enumerate(self.contact_frames):
-            rows = self._contact_rows[k]
+        Jc, drift = self.Jc, self.contact_drift
+        for fid, rows in zip(self.contact_frames, self._contact_rows):
             Jc[rows] = pin.getFrameJacobian(model, data, fid, lwa)[:3]
             drift[rows] = pin.getFrameClassicalAcceleration(model, data, fid, lwa).linear
-            pos[k] = oMf[fid].translation
+
+    @property
+    def contact_pos(self) -> np.ndarray:
+        """(n_points, 3) world positions of the contact points at the last update (a new array)."""
+        oMf = self.data.oMf
+        return np.array([oMf[fid].translation for fid in self.contact_frames])
 
     def is_current(self, q: np.ndarray, v: np.ndarray) -> bool:
         """True when the last :meth:`update` was at exactly this (q, v), so its terms still hold."""
-        return (self._seen and q.shape == self._q_seen.shape and v.shape == self._v_seen.shape
-                and bool((q == self._q_seen).all()) and bool((v == self._v_seen).all()))
+        return self._seen == (q.tobytes(), v.tobytes())
 
     # frame helpers, valid after update()
     def frame_placement(self, name: str):
@@ -144,5 +148,5 @@ class WBCKinematics:
         return self.pin.getFrameAcceleration(self.model, self.data, self.frame_id(name), rf).angular
 
     def base_rotation(self) -> np.ndarray:
-        """World-from-base rotation (a copy of the one read at the last update)."""
-        return self._base_rot.copy()
+        """World-from-base rotation at the last update (a copy; ``base_rot`` is the live view)."""
+        return self.base_rot.copy()

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from models import bruce_data as bd
-from models.frames import quat_wxyz_to_matrix  # noqa: F401 (re-exported)
+from models.rotations import quat_wxyz_to_matrix
 
 
 @dataclass
@@ -81,15 +81,17 @@ class WBCTargets:
 
 @dataclass
 class WBCSolution:
-    """The QP's answer.
+    """The QP's answer: accelerations, contact forces and joint torques.
 
-    vdot: (nv,) generalized accelerations (Pinocchio order and conventions).
+    vdot: (nv,) generalized accelerations (Pinocchio order and conventions, m/s^2 and rad/s^2).
+    qddot: (16,) the joint accelerations of vdot in model order (rad/s^2).
     forces: (4, 3) contact forces on the robot (world axes, N), rows in CONTACT_POINTS order.
     tau_legs: (10,) leg torques in model order (N m); tau: (16,) model order, arms zero.
     ok: False when this tick's solve failed and the values are the previous tick's.
     """
 
     vdot: np.ndarray
+    qddot: np.ndarray
     forces: np.ndarray
     tau_legs: np.ndarray
     tau: np.ndarray

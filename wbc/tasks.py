@@ -4,16 +4,18 @@ task acceleration; the QP minimizes  sum_tasks || J vdot + Jdot v - a_des ||^2_W
 Every task follows one pattern (after the task objects of the mink IK library):
 
     compute_error(kin)     e = x (-) x_d            task tangent (m, rad, or N s for momentum)
-    compute_jacobian(kin)  J with  d x / dt = J v   (k x nv)
+    compute_jacobian(kin)  J with  d e / dt = J v   (k x nv, at a fixed target)
     compute_drift(kin)     Jdot v                   (k,)
     desired_acceleration   a_des = a_ff - Kp e - Kd (J v - xdot_d)
 
 so a PD law acts on the task error with feed-forward a_ff. Weights are per task row (k,).
 ``kin`` is a :class:`wbc.kinematics.WBCKinematics` updated at the current (q, v).
 
-The per-row arrays (weight, kp, kd, xdot_des, a_ff) are written in place by the setters, so that a
-controller can :meth:`Task.bind` them to its rows of one stacked objective and evaluate every task's
-a_des in a few array operations (see :meth:`Task.write_terms`).
+The per-row arrays (weight, kp, kd, xdot_des, a_ff) are written in place by the setters, so that an
+assembler (:class:`wbc.problem.WholeBodyQP`) can :meth:`Task.bind` them to its rows of one stacked
+objective and evaluate every task's a_des in a few array operations (see :meth:`Task.write_terms`).
+A task whose ``active`` flag is False (a swing task of a foot in stance) gets weight zero and is not
+evaluated.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 import pinocchio as pin
 
+from models.rotations import log3_drift, rot_z
 from wbc.kinematics import ANKLE_FRAMES, SOLE_FRAMES
 
 
@@ -36,16 +39,6 @@ def _vec(value, dim: int, label: str) -> np.ndarray:
     return np.broadcast_to(arr.ravel() if arr.size == dim else arr.reshape(()), (dim,)).copy()
 
 
-def _log3(rot: np.ndarray) -> np.ndarray:
-    """Rotation vector of a rotation matrix (rad)."""
-    return pin.log3(rot)
-
-
-def rot_z(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 class Task(ABC):
     """A weighted acceleration-level task of dimension ``dim``."""
 
@@ -53,6 +46,7 @@ class Task(ABC):
 
     def __init__(self, name: str, weight, kp=0.0, kd=0.0):
         self.name = name
+        self.active = True
         self.weight = _vec(weight, self.dim, f"{name}.weight")
         self.kp = _vec(kp, self.dim, f"{name}.kp")
         self.kd = _vec(kd, self.dim, f"{name}.kd")
@@ -78,11 +72,15 @@ class Task(ABC):
             view[:] = getattr(self, name)
             setattr(self, name, view)
 
+    def setup_terms(self, jac: np.ndarray, err: np.ndarray, drift: np.ndarray) -> None:
+        """Write the entries of this task's rows that never change, once (they start at zero)."""
+
     def write_terms(self, kin, jac: np.ndarray, err: np.ndarray, drift: np.ndarray) -> None:
         """Write J, e and Jdot v into this task's rows of a stacked objective.
 
-        Rows the task knows to be zero (a zero error or drift) are left as they are, so the caller
-        keeps them zero. With them  a_des = a_ff - Kp e - Kd (J v - xdot_d)  row by row.
+        Rows the task knows to be zero (a zero error or drift) or constant (written by
+        :meth:`setup_terms`) are left as they are. With them  a_des = a_ff - Kp e - Kd (J v - xdot_d)
+        row by row. ``xdot_des`` may be written here too, when it depends on the state.
         """
         jac[:] = self.compute_jacobian(kin)
         err[:] = self.compute_error(kin)
@@ -93,11 +91,6 @@ class Task(ABC):
         jac = self.compute_jacobian(kin) if jacobian is None else jacobian
         rate = jac @ kin.v - self.xdot_des
         return self.a_ff - self.kp * self.compute_error(kin) - self.kd * rate
-
-    def residual_terms(self, kin) -> tuple[np.ndarray, np.ndarray]:
-        """(J, r) with the task residual J vdot - r, r = a_des - Jdot v."""
-        jac = self.compute_jacobian(kin)
-        return jac, self.desired_acceleration(kin, jac) - self.compute_drift(kin)
 
 
 class AngularMomentumTask(Task):
@@ -139,10 +132,17 @@ class LinearMomentumTask(Task):
         self.com_des = np.zeros(3)
 
     def set_target(self, kin, com, com_vel=None, com_acc=None) -> None:
+        """CoM target (m), its velocity (m/s) and feed-forward acceleration (m/s^2), world axes."""
         m = kin.mass
         self.com_des = np.asarray(com, dtype=float)
-        self.xdot_des[:] = m * (np.zeros(3) if com_vel is None else np.asarray(com_vel, dtype=float))
-        self.a_ff[:] = m * (np.zeros(3) if com_acc is None else np.asarray(com_acc, dtype=float))
+        if com_vel is None:
+            self.xdot_des[:] = 0.0
+        else:
+            np.multiply(m, com_vel, out=self.xdot_des)
+        if com_acc is None:
+            self.a_ff[:] = 0.0
+        else:
+            np.multiply(m, com_acc, out=self.a_ff)
 
     def compute_error(self, kin) -> np.ndarray:
         return kin.mass * (kin.com - self.com_des)
@@ -160,37 +160,76 @@ class LinearMomentumTask(Task):
         drift[:] = kin.dAg_v[:3]
 
 
-class BaseOrientationTask(Task):
+class _OrientationTask(Task):
+    """Shared maths of the orientation tasks, for R (world from frame) toward a target R_d.
+
+    Error e = log3(E), E = R_d^T R: the rotation from the target to the frame, in the frame's axes
+    (rad). With the frame's angular velocity w in its own axes (Rdot = R [w]x) and R_d fixed,
+
+        de/dt   = Jlog3(E) w                                  (exact at any error)
+        d2e/dt2 = Jlog3(E) wdot + Hlog3(E, w) w
+
+    (models.rotations.jlog3 and log3_drift, which is Hlog3(E, w) w). For a target turning at w_d
+    (R_d's own axes), de/dt = Jlog3(E) (w - E^T w_d): the task's xdot_des is Jlog3(E) E^T w_d.
+    """
+
+    def _set_rotation_target(self, rot_des, ang_vel_des) -> None:
+        self.rot_des = np.asarray(rot_des, dtype=float)
+        self.ang_vel_des = np.zeros(3) if ang_vel_des is None else np.asarray(ang_vel_des, dtype=float)
+        self._turning = bool(self.ang_vel_des.any())
+
+    @abstractmethod
+    def _evaluate(self, kin, jac: np.ndarray, err: np.ndarray, drift: np.ndarray, xdot: np.ndarray) -> None:
+        """Write J, e, Jdot v and xdot_des at the kinematics' state (the task's one implementation)."""
+
+    def _evaluated(self, kin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J, e, Jdot v) in new arrays."""
+        jac, err, drift = np.zeros((self.dim, kin.nv)), np.zeros(self.dim), np.zeros(self.dim)
+        self._evaluate(kin, jac, err, drift, np.zeros(self.dim))
+        return jac, err, drift
+
+    def compute_jacobian(self, kin) -> np.ndarray:
+        return self._evaluated(kin)[0]
+
+    def compute_drift(self, kin) -> np.ndarray:
+        return self._evaluated(kin)[2]
+
+    def write_terms(self, kin, jac, err, drift) -> None:
+        self._evaluate(kin, jac, err, drift, self.xdot_des)
+
+
+class BaseOrientationTask(_OrientationTask):
     """Base orientation R (world from base) toward R_d, gains per BODY axis (roll, pitch, yaw).
 
-    Error e = log3(R_d^T R) (body axes, rad); J = [0 I 0] on the body angular velocity, whose
-    derivative is the body angular acceleration vdot[3:6]: the drift is zero.
+    e = log3(R_d^T R) (body axes, rad); the base's angular velocity w is v[3:6] (body axes) and its
+    derivative vdot[3:6], so J = Jlog3(E) [0 I 0] and Jdot v = Hlog3(E, w) w (see
+    :class:`_OrientationTask`). ``set_target``'s angular velocity is the target's (its own axes).
     """
 
     dim = 3
 
     def __init__(self, kp=(1000.0, 1000.0, 200.0), kd=(50.0, 50.0, 20.0), weight=10.0, nv: int = 22):
         super().__init__("base_orientation", weight, kp, kd)
-        self.rot_des = np.eye(3)
-        self._jac = np.zeros((3, nv))
-        self._jac[:, 3:6] = np.eye(3)
+        self._set_rotation_target(np.eye(3), None)
+        self.nv = nv
 
     def set_target(self, rot_des, ang_vel_body=None) -> None:
-        self.rot_des = np.asarray(rot_des, dtype=float)
-        self.xdot_des[:] = 0.0 if ang_vel_body is None else np.asarray(ang_vel_body, dtype=float)
+        self._set_rotation_target(rot_des, ang_vel_body)
 
     def compute_error(self, kin) -> np.ndarray:
-        return _log3(self.rot_des.T @ kin.base_rotation())
+        return pin.log3(self.rot_des.T @ kin.base_rot)
 
-    def compute_jacobian(self, kin) -> np.ndarray:
-        return self._jac
-
-    def compute_drift(self, kin) -> np.ndarray:
-        return np.zeros(3)
-
-    def write_terms(self, kin, jac, err, drift) -> None:
-        jac[:] = self._jac
-        err[:] = self.compute_error(kin)
+    def _evaluate(self, kin, jac, err, drift, xdot) -> None:
+        E = self.rot_des.T @ kin.base_rot
+        e = pin.log3(E)
+        err[:] = e
+        jl = jac[:, 3:6]
+        jl[:] = pin.Jlog3(E)
+        drift[:] = log3_drift(E, kin.v[3:6], e)
+        if self._turning:
+            np.matmul(jl, E.T @ self.ang_vel_des, out=xdot)
+        else:
+            xdot[:] = 0.0
 
 
 class ContactPointsTask(Task):
@@ -207,8 +246,9 @@ class ContactPointsTask(Task):
         self.mask = np.ones(4, dtype=bool)
 
     def set_mask(self, mask) -> None:
-        self.mask = np.asarray(mask, dtype=bool)
-        self.weight.reshape(4, 3)[:] = np.where(self.mask, self.nominal_weight, 0.0)[:, None]
+        """(4,) True for the points in stance; the others get weight zero."""
+        self.mask = np.array(mask, dtype=bool)
+        self.weight.reshape(4, 3)[:] = (self.mask * self.nominal_weight)[:, None]
 
     def compute_error(self, kin) -> np.ndarray:
         return np.zeros(12)
@@ -225,7 +265,8 @@ class ContactPointsTask(Task):
 
 
 class SwingAnklePositionTask(Task):
-    """Position of one swing ankle (frame 'ankle_l' or 'ankle_r', world, m) with PD + feed-forward."""
+    """Position of one swing ankle (frame 'ankle_l' or 'ankle_r', world, m) with PD + feed-forward:
+    J = the frame's linear Jacobian (world axes), Jdot v = its classical acceleration at vdot = 0."""
 
     dim = 3
 
@@ -238,8 +279,8 @@ class SwingAnklePositionTask(Task):
 
     def set_target(self, pos, vel=None, acc=None) -> None:
         self.pos_des = np.asarray(pos, dtype=float)
-        self.xdot_des[:] = 0.0 if vel is None else np.asarray(vel, dtype=float)
-        self.a_ff[:] = 0.0 if acc is None else np.asarray(acc, dtype=float)
+        self.xdot_des[:] = 0.0 if vel is None else vel
+        self.a_ff[:] = 0.0 if acc is None else acc
 
     def compute_error(self, kin) -> np.ndarray:
         return kin.frame_placement(self.frame).translation - self.pos_des
@@ -250,13 +291,20 @@ class SwingAnklePositionTask(Task):
     def compute_drift(self, kin) -> np.ndarray:
         return kin.frame_linear_drift(self.frame)
 
+    def write_terms(self, kin, jac, err, drift) -> None:
+        fid = kin.frame_id(self.frame)
+        np.subtract(kin.data.oMf[fid].translation, self.pos_des, out=err)
+        jac[:] = pin.getFrameJacobian(kin.model, kin.data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+        drift[:] = pin.getFrameClassicalAcceleration(kin.model, kin.data, fid, pin.LOCAL_WORLD_ALIGNED).linear
 
-class SwingFootOrientationTask(Task):
+
+class SwingFootOrientationTask(_OrientationTask):
     """Pitch and yaw of a swing foot (frame 'sole_l/r': x forward, z up); the foot cannot roll.
 
-    Desired orientation R_d = Rz(yaw_d) (a level foot). Error: rows (y, z) of log3(R_d^T R), i.e.
-    the rotation expressed in the foot's own axes; J: rows (y, z) of the LOCAL angular Jacobian;
-    drift: the LOCAL angular acceleration at vdot = 0.
+    Target R_d = Rz(yaw_d) (a level foot) turning at yaw_rate about z. Rows (y, z) of the
+    orientation error e = log3(R_d^T R) (foot axes, rad), of J = Jlog3(E) J_w (J_w: the LOCAL
+    angular Jacobian) and of Jdot v = Jlog3(E) a_w + Hlog3(E, w) w (w = J_w v, a_w: the LOCAL
+    angular acceleration at vdot = 0); see :class:`_OrientationTask`.
     """
 
     dim = 2
@@ -266,21 +314,30 @@ class SwingFootOrientationTask(Task):
             raise ValueError(f"side must be 'l' or 'r', got {side!r}")
         super().__init__(f"swing_foot_orientation_{side}", weight, kp, kd)
         self.frame = SOLE_FRAMES[side]
-        self.rot_des = np.eye(3)
+        self._set_rotation_target(np.eye(3), None)
 
     def set_target(self, yaw: float, yaw_rate: float = 0.0) -> None:
-        self.rot_des = rot_z(float(yaw))
-        self.xdot_des[0] = 0.0
-        self.xdot_des[1] = float(yaw_rate)
+        self._set_rotation_target(rot_z(yaw), (0.0, 0.0, float(yaw_rate)))
 
     def compute_error(self, kin) -> np.ndarray:
-        return _log3(self.rot_des.T @ kin.frame_placement(self.frame).rotation)[1:]
+        return pin.log3(self.rot_des.T @ kin.frame_placement(self.frame).rotation)[1:]
 
-    def compute_jacobian(self, kin) -> np.ndarray:
-        return kin.frame_jacobian(self.frame, local=True)[4:6]
-
-    def compute_drift(self, kin) -> np.ndarray:
-        return kin.frame_angular_drift(self.frame, local=True)[1:]
+    def _evaluate(self, kin, jac, err, drift, xdot) -> None:
+        fid = kin.frame_id(self.frame)
+        model, data = kin.model, kin.data
+        jw = pin.getFrameJacobian(model, data, fid, pin.LOCAL)[3:6]
+        E = self.rot_des.T @ data.oMf[fid].rotation
+        e = pin.log3(E)
+        err[:] = e[1:]
+        jl = pin.Jlog3(E)
+        np.matmul(jl[1:], jw, out=jac)
+        a = log3_drift(E, jw @ kin.v, e)
+        a += jl @ pin.getFrameAcceleration(model, data, fid, pin.LOCAL).angular
+        drift[:] = a[1:]
+        if self._turning:
+            xdot[:] = (jl @ (E.T @ self.ang_vel_des))[1:]
+        else:
+            xdot[:] = 0.0
 
 
 class JointPostureTask(Task):
@@ -313,6 +370,8 @@ class JointPostureTask(Task):
     def compute_drift(self, kin) -> np.ndarray:
         return np.zeros(self.dim)
 
-    def write_terms(self, kin, jac, err, drift) -> None:
+    def setup_terms(self, jac, err, drift) -> None:
         jac[:] = self._jac
+
+    def write_terms(self, kin, jac, err, drift) -> None:
         np.subtract(kin.q[self._qi], self.q_ref, out=err)

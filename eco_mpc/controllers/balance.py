@@ -9,12 +9,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from eco_mpc.actuator import ActuatorCommand
+from eco_mpc.controllers.wbc_command import wbc_command
 from eco_mpc.state import RobotState
 from models import bruce_data as bd
+from models.rotations import rot_z, yaw_of_quat
 from wbc.config import JointFeedbackConfig, WBCConfig, _check_len, _check_range, standing_wbc_config
 from wbc.controller import WholeBodyController
-from wbc.targets import WBCTargets, quat_wxyz_to_matrix
-from wbc.tasks import rot_z
+from wbc.feedback import JointFeedback
+from wbc.targets import WBCTargets
 
 
 @dataclass
@@ -43,7 +45,8 @@ class BalanceController:
     def __init__(self, robot, config: BalanceConfig | None = None, posture: np.ndarray | None = None):
         self.cfg = config if config is not None else BalanceConfig()
         self.robot = robot
-        self.wbc = WholeBodyController(robot, self.cfg.wbc, self.cfg.feedback)
+        self.wbc = WholeBodyController(robot, self.cfg.wbc)
+        self.feedback = JointFeedback(self.cfg.feedback)
         self.posture = np.asarray(bd.POSES["vendor_stance"] if posture is None else posture, dtype=float).copy()
         if self.posture.shape != (bd.N_JOINTS,):
             raise ValueError(f"BalanceController: posture must have {bd.N_JOINTS} values, got {self.posture.shape}")
@@ -59,19 +62,17 @@ class BalanceController:
         com[:2] = centre[:2] + np.asarray(self.cfg.com_offset_xy)
         if self.cfg.com_height is not None:
             com[2] = centre[2] + self.cfg.com_height
-        rot = quat_wxyz_to_matrix(state.base_quat)
-        yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
         self.targets = WBCTargets(contact=np.ones(4, dtype=bool), com=com, posture=self.posture,
-                                  base_rot=rot_z(yaw))
+                                  base_rot=rot_z(yaw_of_quat(state.base_quat)))
         self.wbc.reset_stats()
-        self.wbc.feedback.reset(state.q, state.qdot)
+        self.feedback.reset(state.q, state.qdot)
 
     def step(self, state: RobotState, t: float) -> ActuatorCommand:
         if self.targets is None:
             self.reset(state)
         q, v = self.robot.from_state(state)
         sol = self.wbc.solve(q, v, self.targets)
-        return self.wbc.command(sol, state)
+        return wbc_command(sol, state.q, state.qdot, self.feedback)
 
     def config(self) -> dict:
         fb = self.cfg.feedback

@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from models.bruce_data import total_mass
 from planners.capturability import (capturable_impulse, capture_distances, capture_region,
                                     max_recoverable_dcm_offset, mid_step_capture_distance,
                                     recoverable_velocity)
@@ -66,7 +67,7 @@ def test_bounds_against_reference_ranges():
     assert 0.13 <= inward.velocity <= 0.18
     assert outward.velocity > inward.velocity
     assert 0.4 <= forward1.velocity <= 0.7
-    assert inward.impulse == pytest.approx(4.45 * inward.velocity)
+    assert inward.impulse == pytest.approx(total_mass() * inward.velocity)  # the model's mass by default
     assert capturable_impulse("inward", 0.0, mass=4.8) == pytest.approx(4.8 * inward.velocity)
 
 

@@ -6,8 +6,7 @@ import pytest
 
 from planners.config import StepPlannerConfig
 from planners.footstep_planner import DCMStepPlanner
-from planners.lip import rot2
-from planners.qp_backends import OsqpBackend
+from models.rotations import rot2
 
 CFG = StepPlannerConfig()
 W = CFG.omega
@@ -159,7 +158,7 @@ def test_failed_solve_falls_back_to_previous_plan():
     p0 = np.zeros(2)
     xi = good.nominal_dcm(p0, "r", 0.05, 0.0, (0.1, 0, 0))
     ref = good.solve(xi, p0, "r", 0.05, 0.0, (0.1, 0, 0))
-    bad = DCMStepPlanner(CFG, backend=OsqpBackend(max_iter=1))
+    bad = DCMStepPlanner(replace(CFG, solver="osqp"), solver_options={"max_iter": 1})
     # no previous plan: nominal plan, flagged
     first = bad.solve(xi + [0.03, 0.0], p0, "r", 0.05, 0.0, (0.1, 0, 0))
     assert first.status == "fallback" and not first.success
@@ -179,7 +178,7 @@ def test_failed_solve_falls_back_to_previous_plan():
 
 
 @pytest.mark.filterwarnings("ignore::PendingDeprecationWarning", "ignore:Converted matrix")
-@pytest.mark.parametrize("solver", ["quadprog", "proxqp", "proxqp_warm", "osqp", "qpsolvers:daqp",
+@pytest.mark.parametrize("solver", ["quadprog", "proxqp", "proxqp_cold", "osqp", "qpsolvers:daqp",
                                     "qpsolvers:quadprog", "qpsolvers:proxqp", "qpsolvers:osqp"])
 def test_back_ends_agree(solver):
     ref = DCMStepPlanner(CFG)

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from models.bruce_data import total_mass
 from planners.lip import (com_propagate, dcm_from_com, dcm_jump_from_impulse, dcm_propagate,
                           impulse_from_dcm_jump, instantaneous_capture_point, lip_omega,
-                          nominal_dcm_offset, nominal_step, rot2)
+                          nominal_dcm_offset, nominal_step)
 
 W = lip_omega(0.365)
 
@@ -63,8 +64,14 @@ def test_nominal_offsets_are_periodic(side, vx, vy):
     L = nominal_step(vx, vy, Ts, dy, side)
     # step transition: DCM at the end of the step = next foothold + next offset
     np.testing.assert_allclose(L + b_next, E * b, atol=1e-14)
-    # and two steps later the pattern repeats
-    np.testing.assert_allclose(nominal_dcm_offset(vx, vy, Ts, dy, side, W), b)
+    # the LIP itself: the DCM starts at p + b, diverges from the CoP p for Ts, and the next step
+    # (foothold p + L) starts at offset b_next; a second step brings the first offset back
+    p = np.array([0.3, -0.1])
+    xi_end = dcm_propagate(p + b, p, Ts, W)
+    np.testing.assert_allclose(xi_end - (p + L), b_next, atol=1e-12)
+    p_next = p + L
+    xi_end2 = dcm_propagate(xi_end, p_next, Ts, W)
+    np.testing.assert_allclose(xi_end2 - (p_next + nominal_step(vx, vy, Ts, dy, other)), b, atol=1e-12)
 
 
 def test_nominal_offset_hand_values():
@@ -78,16 +85,19 @@ def test_nominal_offset_hand_values():
 
 
 def test_impulse_dcm_jump():
-    # reference: for BRUCE 1 N s is about 0.21 m/s and 4 cm
-    m = 4.8
-    assert 1.0 / m == pytest.approx(0.21, abs=0.005)
-    assert float(dcm_jump_from_impulse(1.0, m, W)) == pytest.approx(0.04, abs=0.001)
+    # by hand: J = 2 N s on m = 5 kg at omega = 4 1/s: dv = 0.4 m/s, d xi = dv / omega = 0.1 m
+    assert float(dcm_jump_from_impulse(2.0, 5.0, 4.0)) == pytest.approx(0.1, rel=1e-15)
+    assert float(impulse_from_dcm_jump(0.1, 5.0, 4.0)) == pytest.approx(2.0, rel=1e-15)
+    # BRUCE (the model's 4.4497 kg, omega = sqrt(9.81 / 0.365) = 5.18428 1/s): 1 N s is
+    # 1 / 4.4497 = 0.22473 m/s and 0.22473 / 5.18428 = 0.043349 m of DCM (the reference's
+    # "about 0.21 m/s and 4 cm" is for 4.8 kg)
+    m = total_mass()
+    assert m == pytest.approx(4.4497, abs=1e-4)
+    assert W == pytest.approx(5.18428, abs=1e-5)
+    assert float(dcm_jump_from_impulse(1.0, m, W)) == pytest.approx(0.043349, abs=1e-6)
     assert float(impulse_from_dcm_jump(dcm_jump_from_impulse(2.5, m, W), m, W)) == pytest.approx(2.5)
     # a velocity kick dv changes xi = c + cdot / omega by dv / omega
     c, cd = np.zeros(2), np.array([0.1, 0.0])
     jump = dcm_from_com(c, cd + np.array([1.0 / m, 0.0]), W) - dcm_from_com(c, cd, W)
     np.testing.assert_allclose(jump, [float(dcm_jump_from_impulse(1.0, m, W)), 0.0], atol=1e-15)
 
-
-def test_rot2():
-    np.testing.assert_allclose(rot2(math.pi / 2) @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from models.bruce_data import SOLE_DEPTH
 from planners.config import StepPlannerConfig
 from planners.lip import com_propagate
 from planners.plan import WalkPlan, plan_offline
@@ -58,7 +59,7 @@ def test_swing_samples_touch_down_at_footsteps(walk):
             continue
         np.testing.assert_allclose(walk.swing_pos[i, :2], walk.step_xy[k], atol=1e-3)
     z = walk.swing_pos[:, 2]
-    assert np.nanmax(z) == pytest.approx(0.024 + 0.035, abs=1e-6)
+    assert np.nanmax(z) == pytest.approx(SOLE_DEPTH + 0.035, abs=1e-6)  # ankle on flat ground + apex
     assert np.all(np.isnan(z[walk.stance_side == "d"]))
 
 

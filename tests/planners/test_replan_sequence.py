@@ -6,7 +6,6 @@ from planners.qp_sequence import WALK_COMMANDS, record_replan_sequence, replay
 from planners.config import StepPlannerConfig
 from planners.footstep_planner import DCMStepPlanner
 from planners.plan import plan_offline
-from planners.qp_backends import OsqpBackend
 
 N_SOLVES = 2000
 
@@ -19,7 +18,7 @@ def sequence():
 @pytest.fixture(scope="module")
 def reference(sequence):
     H, seq = sequence
-    return replay(H, seq, "daqp")
+    return replay(H, seq, "daqp")[:3]
 
 
 def test_sequence_is_realistic(sequence):
@@ -37,16 +36,20 @@ def test_sequence_is_realistic(sequence):
 
 
 @pytest.mark.parametrize("solver,max_failures,tol", [
-    ("daqp", 0, 0.0), ("quadprog", 0, 1e-7), ("proxqp", 20, 1e-5), ("proxqp_warm", N_SOLVES, 1e-5),
+    ("daqp", 0, 0.0), ("quadprog", 0, 1e-7), ("proxqp_cold", 20, 1e-5), ("proxqp", 20, 1e-5),
     ("osqp", 20, 1e-5)])
 def test_failures_per_solver(sequence, reference, solver, max_failures, tol):
+    """Warm-started ProxQP ('proxqp') reports many of these feasible QPs as infeasible; its cold
+    retry in the same call keeps its failures as rare as a cold ProxQP's."""
     H, seq = sequence
     X_ref, ok_ref, _ = reference
     assert ok_ref.all(), "the exact default back end must solve every QP of the sequence"
-    X, ok, _ = replay(H, seq, solver)
+    X, ok, _, backend = replay(H, seq, solver)
     n_fail = int(np.sum(~ok))
-    print(f"\n{solver}: {n_fail} failures out of {len(seq)} receding-horizon QPs")
+    print(f"\n{solver}: {n_fail} failures, {backend.cold_retries} cold retries out of {len(seq)} "
+          "receding-horizon QPs")
     assert n_fail <= max_failures
+    assert backend.failures == n_fail
     both = ok & ok_ref
     assert np.max(np.abs(X[both] - X_ref[both])) <= tol + 1e-12
 
@@ -54,7 +57,7 @@ def test_failures_per_solver(sequence, reference, solver, max_failures, tol):
 def test_planner_counts_fallbacks_in_the_loop():
     """The full loop with an OSQP back end limited to few iterations: failures are counted and
     every failed call still returns a usable plan, so the walk goes on."""
-    planner = DCMStepPlanner(StepPlannerConfig(freeze_time=0.0), backend=OsqpBackend(max_iter=25))
+    planner = DCMStepPlanner(StepPlannerConfig(freeze_time=0.0, solver="osqp"), solver_options={"max_iter": 25})
     walk = plan_offline(WALK_COMMANDS, 2.0, planner=planner, stop_when_idle=False)
     st = planner.stats
     assert st.n_failures > 0

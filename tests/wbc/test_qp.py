@@ -7,9 +7,10 @@ import pytest
 
 from models import bruce_data as bd
 from models.actuation import torque_envelope
+from models.rotations import skew
+from planners.qp import QP, make_solver
 from wbc.config import SOLVERS, WBCConfig
 from wbc.controller import WholeBodyController
-from wbc.solvers import make_backend
 from wbc.targets import SwingTarget, WBCTargets
 
 G = 9.81
@@ -32,8 +33,7 @@ def _contact_jacobians(robot, q):
         fid = robot.frame_id(name)
         jac = pin.getFrameJacobian(robot.model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         d = data.oMf[fid].rotation @ np.array([0.0, 0.0, -bd.CONTACT_SPHERE_RADIUS])
-        skew = np.array([[0, -d[2], d[1]], [d[2], 0, -d[0]], [-d[1], d[0], 0]])
-        rows.append(jac[:3] - skew @ jac[3:])
+        rows.append(jac[:3] - skew(d) @ jac[3:])
     return np.vstack(rows)
 
 
@@ -119,21 +119,23 @@ def test_solver_back_ends_agree(robot, standing_q, contact):
         assert np.linalg.norm(x - x_ref) <= 1e-4 * np.linalg.norm(x_ref), name
 
 
-@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("solver", SOLVERS + ("qpsolvers:daqp",))
 def test_back_ends_report_an_infeasible_qp_without_raising(solver):
-    backend = make_backend(solver, 2, 1, 2)
-    H = np.eye(2)
-    g = np.zeros(2)
-    A = np.array([[1.0, 1.0]])
-    b = np.array([0.0])
-    C = np.eye(2)
-    l = np.array([1.0, 1.0])   # x0 >= 1 and x1 >= 1 contradict x0 + x1 = 0
-    u = np.array([np.inf, np.inf])
-    _, ok = backend.solve(H, g, A, b, C, l, u)
-    assert not ok
-    x, ok = backend.solve(H, g, A, b, C, np.array([-np.inf, -np.inf]), u)
+    qp = QP(2, 1, 2)
+    backend = make_solver(solver, qp)
+    qp.set(H=np.eye(2), g=np.zeros(2), A=[[1.0, 1.0]], b=[0.0], C=np.eye(2),
+           l=[1.0, 1.0], u=[np.inf, np.inf])   # x0 >= 1 and x1 >= 1 contradict x0 + x1 = 0
+    _, ok = backend.solve()
+    assert not ok and backend.failures == 1
+    qp.l[:] = -np.inf
+    x, ok = backend.solve()
     assert ok
     np.testing.assert_allclose(x, 0.0, atol=1e-6)
+    # a NaN in the data is a counted failure that keeps the previous solution
+    qp.g[0] = np.nan
+    x_bad, ok = backend.solve()
+    assert not ok and backend.failures == 2
+    np.testing.assert_allclose(x_bad, 0.0, atol=1e-6)
 
 
 @pytest.mark.parametrize("bad", ["nan_target", "infeasible_bound"])
@@ -180,28 +182,6 @@ def test_timing_is_recorded(robot, standing_q):
     s = wbc.stats()
     assert s["ticks"] == 5 and s["solve_time"]["n"] == 5 and s["step_time"]["n"] == 5
     assert 0.0 < s["solve_time"]["median_us"] <= s["step_time"]["max_us"]
-
-
-def test_command_carries_qp_torques_and_optional_joint_pd(robot, standing_q):
-    from eco_mpc.simulator import Simulator
-    from wbc.config import JointFeedbackConfig
-
-    state = Simulator().reset("vendor_stance", seed=0)
-    q, v = robot.from_state(state)
-    plain = WholeBodyController(robot)
-    sol = plain.solve(q, v, _stand_targets(plain, q, v))
-    cmd = plain.command(sol, state)
-    np.testing.assert_array_equal(cmd.tau_ff, sol.tau)
-    assert cmd.kp is None and not cmd.command_arms
-    fb = WholeBodyController(robot, feedback=JointFeedbackConfig(kp=3.0, kd=0.1, leak=0.0, dt=0.001))
-    sol = fb.solve(q, v, _stand_targets(fb, q, v))
-    cmd = fb.command(sol, state)
-    # one tick of integration from the measured state: qdot_des = qdot + vdot dt, q_des = q + qdot_des dt
-    qddot = sol.vdot[robot.v_index]
-    np.testing.assert_allclose(cmd.qdot_des, state.qdot + 0.001 * qddot)
-    np.testing.assert_allclose(cmd.q_des, state.q + 0.001 * cmd.qdot_des)
-    np.testing.assert_array_equal(cmd.kp[:10], 3.0)
-    np.testing.assert_array_equal(cmd.kp[10:], 0.0)
 
 
 def test_task_gains_are_validated():

@@ -20,11 +20,13 @@ import numpy as np
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
 from eco_mpc.controllers.walker.config import WalkerConfig
+from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from planners.footstep_planner import DCMStepPlanner
 from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
+from wbc.feedback import JointFeedback
 from wbc.targets import SwingTarget, WBCTargets
 from wbc.timing import TickTimer
 
@@ -57,7 +59,8 @@ class MPCWalker:
     def __init__(self, config: WalkerConfig | None = None, urdf_path=None):
         self.cfg = cfg = config or WalkerConfig()
         self.robot = PinocchioRobot(urdf_path)
-        self.wbc = WholeBodyController(self.robot, cfg.wbc, cfg.feedback)
+        self.wbc = WholeBodyController(self.robot, cfg.wbc)
+        self.feedback = JointFeedback(cfg.feedback)
         self.planner = DCMStepPlanner(cfg.planner)
         self.swing_curve = (BezierSwing if cfg.swing_curve == "bezier" else QuinticSwing)(cfg.swing)
         self.omega = cfg.planner.omega
@@ -107,7 +110,7 @@ class MPCWalker:
         q, v = self.robot.from_state(state)
         self._estimate(q, v)
         self.xi = self.dcm_meas.copy()
-        self.wbc.feedback.reset(state.q, state.qdot)
+        self.feedback.reset(state.q, state.qdot)
         self._yaw_ref = float(np.mean([self.foot_yaw["l"], self.foot_yaw["r"]]))
         self.plan = None
 
@@ -166,7 +169,7 @@ class MPCWalker:
         else:
             targets = self._walk(state, t)
         sol = self.wbc.solve(q, v, targets)
-        cmd = self.wbc.command(sol, state)
+        cmd = wbc_command(sol, state.q, state.qdot, self.feedback)
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
         return cmd

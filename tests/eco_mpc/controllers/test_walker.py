@@ -100,7 +100,7 @@ def test_walk_cli_rejects_out_of_range_speed():
     assert "vx" in p.stderr
 
 
-@pytest.mark.parametrize("options", [{"wbc": {"solver": "daqp"}}, {"wbc": {"solver": "quadprog"}},
+@pytest.mark.parametrize("options", [{"wbc": {"solver": "proxqp"}}, {"wbc": {"solver": "quadprog"}},
                                      {"swing_curve": "bezier"}])
 def test_other_back_ends_walk_the_same_gait(options):
     """QP back ends and swing bases are interchangeable: the same seed gives the same first steps."""
