@@ -113,12 +113,15 @@ class QPSolver(ABC):
         self._t = np.zeros((2, qp.m))
 
     def solve(self) -> tuple[np.ndarray, bool]:
+        """Solve the bound QP as it is now: (x, True), or (the previous solution, False) on a
+        failure, which is counted in ``failures``."""
         qp = self.qp
         qp.upper[: qp.n_eq] = qp.b
         # a non-finite g (a non-finite target), NaN bounds, a +inf lower or a -inf upper bound:
         # a failed solve without a solver call (NaN sums fail both comparisons)
-        if not (math.isfinite(float(qp.g.sum())) and float(qp.lower.sum()) < math.inf
-                and float(qp.upper.sum()) > -math.inf):
+        add = np.add.reduce
+        if not (math.isfinite(float(add(qp.g))) and float(add(qp.lower)) < math.inf
+                and float(add(qp.upper)) > -math.inf):
             x = None
         else:
             try:
@@ -128,7 +131,7 @@ class QPSolver(ABC):
         if x is None:
             self.failures += 1
             return self.x, False
-        np.copyto(self.x, x)
+        self.x[:] = x
         return self.x, True
 
     def accept(self, x) -> bool:
@@ -150,7 +153,7 @@ class QPSolver(ABC):
         t = self._t
         np.subtract(qp.lower, r, out=t[0])
         np.subtract(r, qp.upper, out=t[1])
-        return float(t.max()) <= self.residual_tol * (1.0 + math.sqrt(xx))
+        return float(np.maximum.reduce(t, axis=None)) <= self.residual_tol * (1.0 + math.sqrt(xx))
 
     @abstractmethod
     def _solve(self) -> np.ndarray | None:

@@ -114,6 +114,7 @@ class WholeBodyController:
         self._tau = np.zeros(nv)
         self._contact_key = None
         self._swinging = []
+        self._damped = None
         self.last = WBCSolution(np.zeros(nv), np.zeros(bd.N_JOINTS), np.zeros((N_POINTS, 3)), np.zeros(bd.N_LEG),
                                 np.zeros(bd.N_JOINTS), False)
 
@@ -134,8 +135,10 @@ class WholeBodyController:
         lm = self.linear_momentum
         lm.set_target(kin, t.com, t.com_vel, t.com_acc)
         damped = bool(t.com_xy_damped_only)
-        lm.kp[:] = self._com_kp[damped]
-        lm.weight[:] = self._com_weight[damped]
+        if damped is not self._damped:
+            lm.kp[:] = self._com_kp[damped]
+            lm.weight[:] = self._com_weight[damped]
+            self._damped = damped
         self.base_orientation.set_target(t.base_rotation(), t.base_ang_vel)
         self.posture.set_target(t.posture)
         self.arm_hold.set_target(t.posture)

@@ -156,8 +156,8 @@ class NormalForceBounds(Limit):
             rows[k, layout.force_column(k, 2)] = 1.0
 
     def write(self, kin, rows, lower, upper) -> None:
-        np.copyto(lower, self._lo)
-        np.copyto(upper, self._hi)
+        lower[:] = self._lo
+        upper[:] = self._hi
 
 
 class TorqueEnvelope(Limit):

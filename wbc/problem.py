@@ -73,7 +73,8 @@ class WholeBodyQP:
         qp.H[nv:, nv:] = np.eye(n - nv) * float(reg_force)
         self._H_vv = qp.H[:nv, :nv]
         self._g_v = qp.g[:nv]
-        self._diag = np.arange(nv) * (n + 1)  # flat indices of the vdot block's diagonal in H
+        # a writable view of the vdot block's diagonal in H
+        self._diag = np.lib.stride_tricks.as_strided(qp.H, shape=(nv,), strides=((n + 1) * qp.H.itemsize,))
         self._limit_rows = []
         self._limit_slices = {}
         eq, ineq = 0, n_eq
@@ -121,7 +122,7 @@ class WholeBodyQP:
         w = np.multiply(self.weight, row_on, out=self._w)
         wj = np.multiply(J, w[:, None], out=self._wj)
         np.matmul(J.T, wj, out=self._H_vv)
-        self.qp.H.flat[self._diag] += self.reg_vdot
+        self._diag += self.reg_vdot
         np.matmul(r, wj, out=self._g_v)
         np.negative(self._g_v, out=self._g_v)
         for lim, rows, lower, upper in self._limit_rows:

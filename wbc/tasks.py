@@ -176,7 +176,7 @@ class _OrientationTask(Task):
     def _set_rotation_target(self, rot_des, ang_vel_des) -> None:
         self.rot_des = np.asarray(rot_des, dtype=float)
         self.ang_vel_des = np.zeros(3) if ang_vel_des is None else np.asarray(ang_vel_des, dtype=float)
-        self._turning = bool(self.ang_vel_des.any())
+        self._turning = bool(np.count_nonzero(self.ang_vel_des))
 
     @abstractmethod
     def _evaluate(self, kin, jac: np.ndarray, err: np.ndarray, drift: np.ndarray, xdot: np.ndarray) -> None:
