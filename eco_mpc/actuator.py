@@ -17,6 +17,7 @@ end (:mod:`rl_bridge.env.batched_mujoco`) for a chunk of envs per physics step.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -51,10 +52,12 @@ class ActuatorCommand:
             v = getattr(self, name)
             if v is None:
                 continue
-            arr = np.asarray(v, dtype=float)
+            arr = v if type(v) is np.ndarray and v.dtype == np.float64 else np.asarray(v, dtype=float)
             if arr.shape != (N,):
                 raise ValueError(f"ActuatorCommand.{name}: expected shape ({N},), got {arr.shape}")
-            if not np.all(np.isfinite(arr)):
+            # one reduction per field (this runs every 1 kHz tick): a sum is finite only when every
+            # term is (an overflow of huge values to inf is refused too)
+            if not math.isfinite(arr.sum()):
                 raise ValueError(f"ActuatorCommand.{name}: non-finite values {arr}")
             setattr(self, name, arr)
         return self

@@ -26,6 +26,11 @@ from eco_mpc.verdict import EstimationError, measure, wrap_angle, yaw_of
 from models.bruce_data import JOINT_NAMES
 
 
+#: physics steps between samples of a controller's state estimate for the estimation-error meter
+#: (100 Hz: statistically the same RMS as every tick, at a tenth of the cost inside the timed loop)
+ESTIMATE_SAMPLE_STEPS = 10
+
+
 @dataclass(frozen=True)
 class CommandEvent:
     """From ``t_s`` on, the velocity command is (vx m/s, vy m/s, yaw_rate rad/s); ``stop`` asks a walking
@@ -112,7 +117,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
                 set_command(ev.vx, ev.vy, ev.yaw_rate, stop=ev.stop)
             k_event += 1
         command = controller.step(replace(sensors, truth=truth) if privileged else sensors, sensors.t)
-        if est_err is not None:
+        if est_err is not None and k % ESTIMATE_SAMPLE_STEPS == 0:
             est_err.add(estimate(), truth)
         truth = sim.step(command)
         sensors = sim.sense()

@@ -94,14 +94,11 @@ class SensorConfig:
 
 
 def perturb_quat(quat_wxyz: np.ndarray, rotvec: np.ndarray) -> np.ndarray:
-    """The orientation rotated by a small BODY-frame rotation vector (rad): q * exp(rotvec / 2)."""
-    dq = np.empty(4)
-    angle = float(np.linalg.norm(rotvec))
-    if angle < 1e-15:
-        return np.asarray(quat_wxyz, dtype=float).copy()
-    mujoco.mju_axisAngle2Quat(dq, np.asarray(rotvec, dtype=float) / angle, angle)
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, np.asarray(quat_wxyz, dtype=float), dq)
+    """The orientation rotated by a small BODY-frame rotation vector (rad): q * exp(rotvec / 2)
+    (MuJoCo's quaternion routines)."""
+    out = np.asarray(quat_wxyz, dtype=float).copy()
+    # mju_quatIntegrate(q, v, dt) rotates q by the body-frame rotation vector v dt in place
+    mujoco.mju_quatIntegrate(out, np.asarray(rotvec, dtype=float), 1.0)
     return out
 
 
@@ -174,7 +171,7 @@ class SensorModel:
         rot_err = self.orientation_bias + (cfg.orientation_noise * zi[6:9] if cfg.datasheet else 0.0)
         if cfg.euler_noise:
             rot_err = rot_err + cfg.euler_noise * zi[12:15]
-        quat_m = perturb_quat(quat, rot_err) if np.any(rot_err) else np.asarray(quat, dtype=float).copy()
+        quat_m = perturb_quat(quat, rot_err) if cfg.datasheet or cfg.euler_noise else quat.copy()
         self._imu_hist.append((gyro_m, acc_m, quat_m))
         gyro_m, acc_m, quat_m = self._imu_hist[0]
         return SensorReadout(t=truth.t, q=q, qdot=qdot, imu_gyro=gyro_m, imu_acc=acc_m, imu_quat=quat_m, tau=tau)

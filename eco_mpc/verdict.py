@@ -139,7 +139,7 @@ class EstimationError:
     def summary(self) -> dict | None:
         if self.n == 0:
             return None
-        out = {"estimator": self.name, "ticks": self.n}
+        out = {"estimator": self.name, "samples": self.n}
         for k in self._sq:
             if k in self._seen:
                 out[f"{k}_rms"] = math.sqrt(self._sq[k] / self.n)

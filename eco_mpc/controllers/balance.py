@@ -59,8 +59,8 @@ class BalanceController:
 
     def reset(self, state: SensorReadout) -> None:
         """Fix the targets from the state: support centre, CoM height, heading."""
-        q, v = self.estimator.reset(state)
         kin = self.wbc.kin
+        q, v = self.estimator.reset(state, kin)
         kin.update(q, v)
         centre = kin.contact_pos.mean(axis=0)
         com = kin.com.copy()
@@ -75,7 +75,9 @@ class BalanceController:
     def step(self, state: SensorReadout, t: float) -> ActuatorCommand:
         if self.targets is None:
             self.reset(state)
-        q, v = self.estimator.update(state, {"l": True, "r": True})
+        q, v = self.estimator.predict(state)
+        self.wbc.kin.update(q, v)
+        self.estimator.correct(self.wbc.kin, v, {"l": True, "r": True})
         sol = self.wbc.solve(q, v, self.targets)
         return wbc_command(sol, state.q, state.qdot, self.feedback)
 

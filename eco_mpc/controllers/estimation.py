@@ -1,28 +1,32 @@
 """Floating-base state estimation from BRUCE's own sensors: IMU orientation and acceleration fused
-with stance-leg kinematics in a linear Kalman filter, the usual legged-robot odometry (as in the
-MIT Cheetah 3 estimator), with the line feet's toe and heel points as the anchored landmarks.
+with stance-leg kinematics in a linear Kalman filter, the usual legged-robot odometry (in the spirit of
+the MIT Cheetah 3 estimator), with the line feet's toe and heel points as the anchored footholds.
 
 Orientation R is the IMU's own estimate (``imu_quat``) and the base angular velocity its gyro; the
-joint angles and rates are the encoders. With those known, the rest is linear. The state, in world
-axes, is the base position p, its velocity v, and the four contact points' positions p_k (toe and
-heel of each foot):
+joint angles and rates are the encoders. With those known, the rest is linear. The state is the base
+position p and velocity v (world axes):
 
-    predict    p <- p + v dt + a dt^2 / 2,   v <- v + a dt,   p_k <- p_k
-               a = R f_imu + g   (f_imu the accelerometer's specific force; the IMU sits at the base origin)
-    measure    p_k - p = R r_k(q)                         for every point (leg kinematics, r_k in the base frame)
-               -v = R (J_k(q) qdot + omega x r_k(q))      for each point that bears weight (a planted point
-                                                          does not move)
+    predict    p <- p + v dt + a dt^2 / 2,   v <- v + a dt,   a = R f_imu + g
+               (f_imu the accelerometer's specific force; the IMU sits at the base origin)
+    measure    p = a_k - R r_k(q)                       for each weight-bearing point k
+               v = -R (J_k(q) qdot + omega x r_k(q))    (a planted point does not move)
 
-with process noise sigma_a on a, and on p_k a small slip noise while it bears weight and a large one
-otherwise, so that a lifted point follows its kinematics and is re-anchored where it lands. A point
-bears weight when its foot is in stance and it is within ``roll_tolerance`` of that foot's lowest
-point: a foot rolling onto its toe at push-off anchors the toe, not a point that rises. The three
-axes share F, H, Q and R when the noises are isotropic, so ONE 6 x 6 covariance recursion and one
-gain serve all three axes' states (a (6, 3) array): the filter costs a few small matrix products per
-tick.
+with r_k the point's position in the base frame and a_k its anchor: where the point was, p + R r_k,
+on the tick it started to bear weight. Anchors are taken as exact (leg odometry: position drifts only
+by what the velocity errors integrate to while the support changes hands), and the points' position
+and velocity measurements enter as their means with variances sigma^2 / n. A point bears weight when
+its foot is in stance and it is within ``roll_tolerance`` of that foot's lowest point: a foot rolling
+onto its toe at push-off anchors the toe, not a point that rises. The axes share F, H, Q and R, so one
+2 x 2 covariance (three numbers) serves all three axes: the filter is a few vector operations a tick.
 
 Which feet are in stance is the controller's knowledge (its gait phase, confirmed by the foot forces
 that :class:`MomentumObserver` estimates from the motor torques), never the simulator's contact flags.
+
+The leg kinematics are the controller's own whole-body kinematics (:class:`wbc.kinematics.WBCKinematics`),
+evaluated once a tick at the PREDICTED base state: ``predict`` returns that (q, v) for the controller
+to evaluate its model at, and ``correct`` then reads the contact points' positions and Jacobians from
+it (both independent of the base position) and updates the filter. The controller thus acts on the
+prediction, and a correction shows from the next tick on: one model evaluation a tick instead of two.
 """
 
 from __future__ import annotations
@@ -36,8 +40,6 @@ from models.frames import quat_wxyz_to_matrix
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 SIDES = ("l", "r")
-POINTS = ("toe_l", "heel_l", "toe_r", "heel_r")  # models.CONTACT_POINTS
-POINT_SIDE = ("l", "l", "r", "r")
 
 
 @dataclass
@@ -47,8 +49,6 @@ class EstimatorConfig:
     kind: 'kalman' (from the sensors; the default) or 'oracle' (simulator ground truth: a labelled
         ablation, the run is marked privileged).
     accel_noise: process noise on the base acceleration (IMU noise plus bias), m/s^2.
-    foot_slip_noise: random walk of a stance foot (slip), m/sqrt(s).
-    foot_swing_noise: random walk of a swinging foot, m/sqrt(s).
     kin_pos_noise: leg kinematics position measurement noise (encoders, model), m.
     kin_vel_noise: leg kinematics velocity measurement noise (encoder rates, gyro), m/s.
     roll_tolerance: a stance foot's toe or heel bears weight when within this height (m) of the
@@ -61,8 +61,6 @@ class EstimatorConfig:
 
     kind: str = "kalman"
     accel_noise: float = 1.0
-    foot_slip_noise: float = 0.002
-    foot_swing_noise: float = 2.0
     kin_pos_noise: float = 0.002
     kin_vel_noise: float = 0.03
     roll_tolerance: float = 0.002
@@ -73,100 +71,79 @@ class EstimatorConfig:
     def __post_init__(self):
         if self.kind not in ("kalman", "oracle"):
             raise ValueError(f"EstimatorConfig.kind must be 'kalman' or 'oracle', got {self.kind!r}")
-        check_ranges(self, (("accel_noise", 1e-4, 100.0), ("foot_slip_noise", 1e-6, 1.0),
-                            ("foot_swing_noise", 1e-3, 100.0), ("kin_pos_noise", 1e-5, 0.1),
+        check_ranges(self, (("accel_noise", 1e-4, 100.0), ("kin_pos_noise", 1e-5, 0.1),
                             ("kin_vel_noise", 1e-4, 1.0), ("roll_tolerance", 0.0, 0.05),
                             ("touchdown_force", 0.0, 100.0), ("touchdown_height", 0.0, 0.1),
                             ("observer_gain", 1.0, 1000.0)))
 
 
-class LegKinematics:
-    """Contact-point positions and velocities relative to the base, in world axes, from the encoders
-    and the IMU orientation: a private Pinocchio data with the base at the origin."""
-
-    def __init__(self, robot):
-        self.robot = robot
-        self.pin = robot.pin
-        self.model = robot.model
-        self.data = robot.model.createData()
-        self.frames = [robot.frame_id(name) for name in POINTS]
-        self._lwa = self.pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        self.pos = np.zeros((4, 3))
-        self.vel = np.zeros((4, 3))
-
-    def evaluate(self, quat_wxyz, q_joints, omega_body, qdot_joints) -> tuple[np.ndarray, np.ndarray]:
-        """(R r_k, R (J_k qdot + omega x r_k)) of the four points, (4, 3) each, m and m/s."""
-        pin = self.pin
-        q, v = self.robot.configuration((0.0, 0.0, 0.0), quat_wxyz, q_joints, None, omega_body, qdot_joints)
-        pin.forwardKinematics(self.model, self.data, q, v)
-        for k, fid in enumerate(self.frames):
-            self.pos[k] = pin.updateFramePlacement(self.model, self.data, fid).translation
-            self.vel[k] = pin.getFrameVelocity(self.model, self.data, fid, self._lwa).linear
-        return self.pos, self.vel
-
-
 class BaseKalmanFilter:
-    """The linear filter of the module docstring; ``update`` once per 1 kHz tick.
-
-    The planted points' velocity measurements all observe the same v, so they enter as their mean
-    with variance sigma_v^2 / n: at most five measurement rows per axis, and the predict step is
-    written out for F's two coupled rows (p, v). About 15 small array operations a tick.
-    """
+    """The linear filter of the module docstring; :meth:`predict` then :meth:`correct` each tick."""
 
     def __init__(self, config: EstimatorConfig, dt: float = 0.001):
         self.cfg = config
         self.dt = dt
-        self.x = np.zeros((6, 3))  # rows p, v, p_toe_l, p_heel_l, p_toe_r, p_heel_r; columns x, y, z
-        self.P = np.eye(6)
+        self.x = np.zeros((2, 3))  # rows p, v; columns x, y, z
+        self.P = (1e-6, 0.0, 1e-4)  # the shared covariance [[pp, pv], [pv, vv]] as three floats
+        self.anchors = np.zeros((4, 3))
+        self.planted = np.zeros(4, dtype=bool)
         qa = config.accel_noise ** 2
-        self._q_base = np.array([[qa * dt**4 / 4, qa * dt**3 / 2], [qa * dt**3 / 2, qa * dt * dt]])
-        self._q_slip = config.foot_slip_noise ** 2 * dt
-        self._q_swing = config.foot_swing_noise ** 2 * dt
-        h = np.hstack([-np.ones((4, 1)), np.zeros((4, 1)), np.eye(4)])
-        h_v = np.zeros((1, 6))
-        h_v[0, 1] = 1.0
-        self._H = {False: h, True: np.vstack([h, h_v])}
+        self._q = (qa * dt**4 / 4, qa * dt**3 / 2, qa * dt * dt)
         self._r_pos = config.kin_pos_noise ** 2
         self._r_vel = config.kin_vel_noise ** 2
-        self._y = np.zeros((5, 3))
-        self._feet = np.arange(2, 6)
 
     def reset(self, base_pos, point_pos: np.ndarray, base_vel=None) -> None:
         self.x[0] = base_pos
         self.x[1] = 0.0 if base_vel is None else base_vel
-        self.x[2:] = point_pos
-        self.P = np.diag([1e-6, 1e-4, 1e-6, 1e-6, 1e-6, 1e-6])
+        # the reset positions are the anchors of every point that bears weight from the start
+        self.anchors[:] = point_pos
+        self.planted = np.ones(4, dtype=bool)
+        self.P = (1e-6, 0.0, 1e-4)
 
     def update(self, acc_world: np.ndarray, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """One predict/correct step. ``rel_pos[k]`` = R r_k, ``point_vel[k]`` = R (J_k qdot + w x r_k),
         ``planted[k]`` True for a weight-bearing point."""
-        dt, x, P = self.dt, self.x, self.P
-        # predict: p += v dt + a dt^2 / 2, v += a dt; P <- F P F^T + Q with F = I + dt e_0 e_1^T
+        self.predict(acc_world)
+        self.correct(rel_pos, point_vel, planted)
+
+    def predict(self, acc_world: np.ndarray) -> None:
+        """p += v dt + a dt^2 / 2, v += a dt; P <- F P F^T + Q, F = [[1, dt], [0, 1]]."""
+        dt, x = self.dt, self.x
         x[0] += dt * x[1] + (0.5 * dt * dt) * acc_world
         x[1] += dt * acc_world
-        P[0] += dt * P[1]
-        P[:, 0] += dt * P[:, 1]
-        P[:2, :2] += self._q_base
-        P[self._feet, self._feet] += np.where(planted, self._q_slip, self._q_swing)
-        # correct with the four relative positions and the planted points' mean velocity
-        n_v = int(planted.sum())
-        H = self._H[n_v > 0]
-        m = H.shape[0]
-        y = self._y[:m]
-        y[:4] = rel_pos
-        if n_v:
-            y[4] = -point_vel[planted].mean(0)
-        PHt = P @ H.T
-        S = H @ PHt
-        S[0, 0] += self._r_pos
-        S[1, 1] += self._r_pos
-        S[2, 2] += self._r_pos
-        S[3, 3] += self._r_pos
-        if n_v:
-            S[4, 4] += self._r_vel / n_v
-        K = np.linalg.solve(S, PHt.T).T  # P H^T S^-1 (S symmetric)
-        x += K @ (y - H @ x)
-        P -= K @ PHt.T
+        pp, pv, vv = self.P
+        qpp, qpv, qvv = self._q
+        self.P = (pp + 2 * dt * pv + dt * dt * vv + qpp, pv + dt * vv + qpv, vv + qvv)
+
+    def correct(self, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
+        """Anchor the points that start to bear weight, then update with the planted points' mean
+        position and velocity measurements (see :meth:`update` for the arguments)."""
+        x = self.x
+        flags = planted.tolist()
+        was = self.planted.tolist()
+        for k in range(4):
+            if flags[k] and not was[k]:
+                self.anchors[k] = x[0] + rel_pos[k]
+        self.planted = planted
+        n = sum(flags)
+        if n == 0:
+            return
+        w = planted * (1.0 / n)  # the mean over the planted points as one product
+        y_pos = w @ (self.anchors - rel_pos)
+        y_vel = -(w @ point_vel)
+        # joint update with H = I (both p and v measured), R = diag(r_p, r_v) / n: K = P (P + R)^-1
+        pp, pv, vv = self.P
+        rp, rv = self._r_pos / n, self._r_vel / n
+        a, b, d = pp + rp, pv, vv + rv
+        det = a * d - b * b
+        ia, ib, id_ = d / det, -b / det, a / det
+        k11, k12 = pp * ia + pv * ib, pp * ib + pv * id_
+        k21, k22 = pv * ia + vv * ib, pv * ib + vv * id_
+        e_pos, e_vel = y_pos - x[0], y_vel - x[1]
+        x[0] += k11 * e_pos + k12 * e_vel
+        x[1] += k21 * e_pos + k22 * e_vel
+        # P <- (I - K) P
+        self.P = ((1 - k11) * pp - k12 * pv, (1 - k11) * pv - k12 * vv, -k21 * pv + (1 - k22) * vv)
 
     @property
     def base_pos(self) -> np.ndarray:
@@ -180,36 +157,52 @@ class BaseKalmanFilter:
 class BaseStateEstimator:
     """Pinocchio (q, v) of the floating base from a :class:`~eco_mpc.state.SensorReadout`.
 
-    ``reset(sensors, stance)`` starts the filter with the base over the feet at the height the leg
-    kinematics give (soles on the floor at z = 0); ``update(sensors, stance)`` runs one tick and
-    returns (q, v) in Pinocchio conventions. With ``kind='oracle'`` both read the readout's ground
-    truth instead (privileged ablation).
+    Each tick: ``q, v = predict(sensors)``, the controller evaluates its kinematics ``kin`` at (q, v),
+    then ``correct(kin, v, stance)``. ``reset(sensors, kin)`` starts the filter with the lowest
+    contact point on the floor (z = 0) and the base at rest at x = y = 0. With ``kind='oracle'``
+    ``predict`` returns the readout's ground truth and ``correct`` does nothing (privileged ablation).
     """
 
     def __init__(self, robot, config: EstimatorConfig | None = None, dt: float = 0.001):
         self.cfg = config or EstimatorConfig()
         self.robot = robot
         self.oracle = self.cfg.kind == "oracle"
-        self.kin = LegKinematics(robot)
         self.kf = BaseKalmanFilter(self.cfg, dt)
         self.quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._v_world = np.zeros(3)
 
-    def reset(self, sensors, stance: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def reset(self, sensors, kin) -> tuple[np.ndarray, np.ndarray]:
         if self.oracle:
-            return self._oracle(sensors)
-        rel, _ = self.kin.evaluate(sensors.imu_quat, sensors.q, sensors.imu_gyro, sensors.qdot)
-        # the lowest points rest on the floor (z = 0) at the start; x, y start at the origin
+            return self.predict(sensors)
+        q, v = self.robot.configuration((0.0, 0.0, 0.0), sensors.imu_quat, sensors.q, None, sensors.imu_gyro,
+                                        sensors.qdot)
+        kin.update(q, v)
+        rel = kin.contact_pos
         base = np.array([0.0, 0.0, -float(rel[:, 2].min())])
         self.kf.reset(base, base + rel)
         return self._configuration(sensors)
 
-    def update(self, sensors, stance: dict) -> tuple[np.ndarray, np.ndarray]:
+    def predict(self, sensors) -> tuple[np.ndarray, np.ndarray]:
+        """The a-priori (q, v) of this tick: the last estimate carried on by the accelerometer."""
         if self.oracle:
-            return self._oracle(sensors)
-        rel, vel = self.kin.evaluate(sensors.imu_quat, sensors.q, sensors.imu_gyro, sensors.qdot)
+            truth = sensors.require_truth("the oracle state estimator")
+            self.quat = np.asarray(truth.base_quat, dtype=float)
+            self._truth = truth
+            return self.robot.configuration(truth.base_pos, truth.base_quat, truth.q, truth.base_lin_vel,
+                                            truth.base_ang_vel, truth.qdot)
         acc_world = quat_wxyz_to_matrix(sensors.imu_quat) @ sensors.imu_acc + GRAVITY
-        self.kf.update(acc_world, rel, vel, self.planted_points(rel, stance))
+        self.kf.predict(acc_world)
         return self._configuration(sensors)
+
+    def correct(self, kin, v: np.ndarray, stance: dict) -> None:
+        """The measurement update from the kinematics ``kin`` evaluated at the predicted (q, v):
+        relative point positions contact_pos - p, and point velocities relative to the base,
+        J_c v - v_base (world axes)."""
+        if self.oracle:
+            return
+        rel = kin.contact_pos - self.kf.x[0]
+        point_vel = (kin.Jc @ v).reshape(-1, 3) - self._v_world
+        self.kf.correct(rel, point_vel, self.planted_points(rel, stance))
 
     def planted_points(self, rel: np.ndarray, stance: dict) -> np.ndarray:
         """(4,) bool: a point bears weight when its foot is in stance and it lies within
@@ -225,15 +218,9 @@ class BaseStateEstimator:
 
     def _configuration(self, sensors):
         self.quat = np.asarray(sensors.imu_quat, dtype=float)
-        return self.robot.configuration(self.kf.base_pos, sensors.imu_quat, sensors.q, self.kf.base_vel,
+        self._v_world = self.kf.x[1].copy()
+        return self.robot.configuration(self.kf.x[0], sensors.imu_quat, sensors.q, self._v_world,
                                         sensors.imu_gyro, sensors.qdot)
-
-    def _oracle(self, sensors):
-        truth = sensors.require_truth("the oracle state estimator")
-        self.quat = np.asarray(truth.base_quat, dtype=float)
-        self._truth = truth
-        return self.robot.configuration(truth.base_pos, truth.base_quat, truth.q, truth.base_lin_vel,
-                                        truth.base_ang_vel, truth.qdot)
 
     def estimate(self) -> dict:
         """What the controller believes (world frame): base position, velocity and orientation."""

@@ -119,7 +119,7 @@ def test_the_oracle_estimator_is_a_labelled_privileged_run():
     assert s["privileged"] is True
     assert s["estimation"]["base_vel_xy_mps_max"] == 0.0
     s = run_controller(make_controller("mpc"), 0.3, seed=0, record=False).summary
-    assert s["privileged"] is False and s["estimation"]["ticks"] == 300
+    assert s["privileged"] is False and s["estimation"]["samples"] == 30  # scored at 100 Hz
 
 
 def test_no_controller_receives_the_ground_truth_unless_privileged():

@@ -117,7 +117,7 @@ class MPCWalker:
         self.heading_ref = 0.0
         self._tick = 0
         self._t_last = state.t
-        q, v = self.estimator.reset(state)
+        q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
         self._estimate(q, v, state)
         self.xi = self.dcm_meas.copy()
@@ -193,8 +193,10 @@ class MPCWalker:
 
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
-        q, v = self.estimator.update(state, self._stance_feet())
+        # the model is evaluated once, at the predicted base state; the filter then corrects from it
+        q, v = self.estimator.predict(state)
         self._estimate(q, v, state)
+        self.estimator.correct(self.wbc.kin, v, self._stance_feet())
         a = self.cfg.dcm_filter
         if np.all(np.isfinite(self.dcm_meas)):
             self.xi = a * self.xi + (1.0 - a) * self.dcm_meas

@@ -26,10 +26,9 @@ def test_the_filter_follows_a_base_gliding_over_a_planted_toe():
         point_vel = np.tile(-v_true, (4, 1))  # R (J qdot + w x r) of a planted point is -v
         kf.update(np.zeros(3), points - p, point_vel, planted)
     np.testing.assert_allclose(kf.base_vel, v_true, atol=1e-4)
-    # the relative position is measured exactly; the absolute one carries the start-up transient,
-    # shared between the base and the toe (together they are unobservable: odometry drifts)
-    np.testing.assert_allclose(kf.x[2] - kf.x[0], points[0] - p, atol=1e-5)
-    np.testing.assert_allclose(kf.base_pos, p, atol=2e-3)
+    # the toe keeps the anchor it had at the reset (exact), so the base position is found too
+    np.testing.assert_allclose(kf.anchors[0], points[0], atol=1e-9)
+    np.testing.assert_allclose(kf.base_pos, p, atol=1e-4)
 
 
 def test_the_filter_integrates_the_imu_between_leg_measurements():
