@@ -26,8 +26,8 @@ from models import bruce_data as bd
 PLANTS = {"as modelled": {}, "no dry friction": {"joint_friction_scale": 0.0},
           "no damping": {"joint_damping_scale": 0.0},
           "neither": {"joint_friction_scale": 0.0, "joint_damping_scale": 0.0}}
-_CONTACT_TYPES = {int(mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS), int(mujoco.mjtConstraint.mjCNSTR_CONTACT_PYRAMIDAL),
-                  int(mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC)}
+_CONTACT_TYPES = [int(getattr(mujoco.mjtConstraint, f"mjCNSTR_CONTACT_{kind}"))
+                  for kind in ("FRICTIONLESS", "PYRAMIDAL", "ELLIPTIC")]
 _FRICTION_DOF = int(mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
 
 
@@ -60,7 +60,7 @@ def walk(sim_fields: dict, speed: float, duration_s: float, window_s: float, see
         fr_dof = d.efc_id[: d.nefc][fr]
         sums["friction_legs"] -= float(p[fr][leg_dofs[fr_dof]].sum())
         sums["friction_arms"] -= float(p[fr][~leg_dofs[fr_dof]].sum())
-        sums["contact"] -= float(p[np.isin(rows, list(_CONTACT_TYPES))].sum())
+        sums["contact"] -= float(p[np.isin(rows, _CONTACT_TYPES)].sum())
         damp = m.dof_damping * qvel * qvel
         sums["damping_legs"] += float(damp[leg_dofs].sum())
         sums["damping_arms"] += float(damp[~leg_dofs].sum())

@@ -203,7 +203,8 @@ def _floor_geoms(spec, floor: Floor) -> None:
         r = floor.rotation
         centre = r @ np.array([floor.step_x + floor.step_length / 2, 0.0, floor.step_height / 2])
         spec.worldbody.add_geom(
-            name=STEP_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, size=[floor.step_length / 2, STEP_WIDTH_M / 2, floor.step_height / 2],
+            name=STEP_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[floor.step_length / 2, STEP_WIDTH_M / 2, floor.step_height / 2],
             pos=centre, quat=floor.quat, friction=plane.friction, condim=plane.condim, contype=plane.contype,
             conaffinity=plane.conaffinity, solref=plane.solref, solimp=plane.solimp, rgba=[0.55, 0.5, 0.4, 1.0])
 

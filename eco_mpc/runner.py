@@ -23,6 +23,12 @@ from eco_mpc.provenance import dumps
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from eco_mpc.state import GroundTruth
 from eco_mpc.verdict import EstimationError, PathMeter, measure, wrap_angle, yaw_of
+from models.bruce_data import JOINT_NAMES
+
+
+#: physics steps between samples of a controller's state estimate for the estimation-error meter
+#: (100 Hz: statistically the same RMS as every tick, at a tenth of the cost inside the timed loop)
+ESTIMATE_SAMPLE_STEPS = 10
 
 
 @dataclass(frozen=True)
@@ -47,7 +53,8 @@ class RunResult:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         tmp = out / ".trajectory.tmp.npz"
-        np.savez_compressed(tmp, **self.trajectory)
+        # joint_names: the order of q, qdot and tau (docs/outputs.md)
+        np.savez_compressed(tmp, joint_names=np.array(JOINT_NAMES), **self.trajectory)
         os.replace(tmp, out / "trajectory.npz")
         tmp = out / ".summary.json.tmp"
         tmp.write_text(json.dumps(json.loads(dumps(self.summary)), indent=2) + "\n")
@@ -111,7 +118,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
                 set_command(ev.vx, ev.vy, ev.yaw_rate, stop=ev.stop)
             k_event += 1
         command = controller.step(replace(sensors, truth=truth) if privileged else sensors, sensors.t)
-        if est_err is not None:
+        if est_err is not None and k % ESTIMATE_SAMPLE_STEPS == 0:
             est_err.add(estimate(), truth)
         truth = sim.step(command)
         sensors = sim.sense()

@@ -76,12 +76,12 @@ class SimConfig:
 
         com = tuple(float(v) for v in self.payload_com)
         if len(com) != 3 or not all(math.isfinite(v) and abs(v) <= 0.1 for v in com):
-            raise ValueError(f"SimConfig.payload_com={self.payload_com}: expected 3 offsets (m) within +-0.1")
+            raise ValueError(f"SimConfig.payload_com={self.payload_com}: expected 3 offsets (m), each in [-0.1, 0.1]")
         self.payload_com = com
         if self.floor_slope_axis not in SLOPE_AXES:
             raise ValueError(f"SimConfig.floor_slope_axis must be one of {SLOPE_AXES}, got {self.floor_slope_axis!r}")
         check_ranges(self, (("payload_kg", -0.5, 1.0), ("link_mass_scale", 0.5, 1.5), ("link_mass_error", 0.0, 0.3),
-                            ("link_com_error", 0.0, 0.02), ("fault_seed", 0, 2**63 - 1),
+                            ("link_com_error", 0.0, 0.02), ("fault_seed", 0, 2**31 - 1),
                             ("floor_slope_deg", -10.0, 10.0), ("floor_step_height", 0.0, 0.05),
                             ("floor_step_x", 0.15, 100.0), ("floor_step_length", 0.05, 100.0),
                             ("joint_friction_scale", 0.0, 10.0), ("joint_damping_scale", 0.0, 10.0)))

@@ -230,16 +230,15 @@ def _base_row(case: FaultCase, speed: float) -> dict:
 
 def run_fault_case(case: FaultCase) -> dict:
     """One walk: {'row': results row, 'run': RunResult of a fall when the case keeps falls}."""
-    from eco_mpc.registry import start_pose
     from eco_mpc.runner import CommandEvent, run_controller
 
     wall0 = time.perf_counter()
     setup, speed = cell_setup(case.setup, case.cell, case.speed, case.seed)
     sim, actuator = configs(setup)
-    controller = build_controller(case.controller, setup.controller_options)
+    controller = build_controller(case.controller, setup.options_for(case.controller))
     name, config = controller_identity(controller)
-    result = run_controller(controller, case.duration_s, seed=case.seed, pose=start_pose(controller),
-                            sim_config=sim, actuator_overrides=actuator, commands=[CommandEvent(0.0, speed)],
+    result = run_controller(controller, case.duration_s, seed=case.seed, sim_config=sim, actuator_overrides=actuator,
+                            commands=[CommandEvent(0.0, speed)],
                             window_start_s=case.settle_s, record=case.save_fall)
     s = result.summary
     row = _base_row(case, speed)
@@ -264,16 +263,28 @@ def _row_sort_key(row: dict) -> tuple:
             str(row.get("case_id")))
 
 
+def fault_settings(speed: float, duration_s: float, settle_s: float, setup: BenchSetup) -> dict:
+    """What every row of one fault matrix shares (its grid, controllers x cells x seeds, may grow)."""
+    return {"bench": "faults", "speed": float(speed), "duration_s": float(duration_s), "settle_s": float(settle_s),
+            **setup.params()}
+
+
 def run_fault_bench(controllers, cells, seeds, speed: float, duration_s: float, settle_s: float, out_dir,
                     workers: int = 1, backend: str = "local", scheduler: str | None = None, resume: bool = False,
                     overwrite: bool = False, retry_failed: bool = False, setup: BenchSetup | None = None,
                     progress: bool = True, report: bool = True, save_falls: bool = False) -> ResultStore:
-    """Run (or resume) the matrix; write faults.csv row by row, then faults.md and the heat maps."""
+    """Run (or resume) the matrix; write faults.csv row by row, then faults.md and the heat maps.
+
+    ``--resume`` may add controllers, cells or seeds; the other settings must equal the stored ones."""
     out = Path(out_dir)
+    setup = setup or BenchSetup()
     cases = fault_grid(controllers, cells, seeds, speed, duration_s, settle_s, setup, save_falls)
     check_cells(cases)
-    check_controllers(controllers, cases[0].setup.controller_options)
-    store = ResultStore(out, "faults", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite)
+    runtimes = check_controllers(controllers, setup.controller_options)
+    setup = dataclasses.replace(setup, runtimes=tuple(sorted(runtimes.items())))
+    cases = [dataclasses.replace(c, setup=setup) for c in cases]
+    store = ResultStore(out, "faults", COLUMNS, sort_key=_row_sort_key, resume=resume, overwrite=overwrite,
+                        settings=fault_settings(speed, duration_s, settle_s, setup))
 
     def to_row(case: FaultCase, result: dict) -> dict:
         if result.get("failed"):

@@ -80,7 +80,7 @@ def cmd_faults(args) -> int:
     store = run_fault_bench(controllers, cells, seeds, args.speed, args.duration, args.settle, args.out,
                             workers=args.workers, backend=args.backend, scheduler=args.scheduler,
                             resume=args.resume, overwrite=args.overwrite, retry_failed=args.retry_failed,
-                            setup=_setup(args), progress=not args.no_progress, report=not args.no_report,
+                            setup=_setup(args, controllers), progress=not args.no_progress, report=not args.no_report,
                             save_falls=args.save_falls)
     rows = store.sorted_rows()
     failed = sum(r.get("status") != "ok" for r in rows)

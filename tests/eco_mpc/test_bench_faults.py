@@ -7,7 +7,7 @@ from eco_mpc.bench.cases import BenchSetup
 from eco_mpc.bench.faults import (COLUMNS, DEFAULT_AXES, DEFAULT_CELLS, VOLATILE_COLUMNS, cell_label, cell_setup,
                                   one_at_a_time, product, run_fault_bench)
 from eco_mpc.bench.plant import configs
-from eco_mpc.bench.results import read_csv
+from eco_mpc.bench.results import SettingsDiffer, read_csv
 
 CONTROLLERS = ["stand", "py:eco_mpc.bench.probes:raising"]
 CELLS = one_at_a_time({"friction": (0.3,), "payload_kg": (1.0,), "slope_deg": (2.0,)})
@@ -80,6 +80,8 @@ def test_resume_runs_nothing_again(matrix, tmp_path):
     assert (matrix / "faults.jsonl").read_text() == journal
     run_fault_bench(out_dir=tmp_path, workers=2, report=False, **MATRIX)
     assert stable_rows(tmp_path / "faults.csv") == stable_rows(matrix / "faults.csv")
+    with pytest.raises(SettingsDiffer, match="duration_s: stored 0.4, now 0.5"):
+        run_fault_bench(out_dir=matrix, workers=1, resume=True, report=False, **{**MATRIX, "duration_s": 0.5})
 
 
 @pytest.mark.parametrize("argv, names", [

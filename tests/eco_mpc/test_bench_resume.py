@@ -73,7 +73,7 @@ def test_kill_then_resume_gives_the_uninterrupted_rows(tmp_path):
 def test_cli_rejects_bad_options(tmp_path):
     for args, message in ((["--scheduler", "tcp://127.0.0.1:1"], "--scheduler needs --backend dask"),
                           (["--speeds", "fast"], "--speeds"),
-                          (["--set", "sim.gyro_noise=7"], "gyro_noise"),
+                          (["--set", "sim.sensors.gyro_noise=7"], "gyro_noise"),
                           (["--controllers", "warp"], "unknown controller")):
         p = cli("--controllers", "stand", "--runs", "1", "--duration", "0.1", "--settle", "0", "--workers", "1",
                 "--out", str(tmp_path / "x"), "--no-progress", *args)

@@ -52,7 +52,8 @@ def test_link_errors_are_seeded_and_scales_exact():
     np.testing.assert_allclose(scaled.dof_damping, 2.0 * NOMINAL.dof_damping)
 
 
-@pytest.mark.parametrize("override, field", [("sim.payload_kg=2", "payload_kg"), ("sim.payload_com=[0,0]", "payload_com"),
+@pytest.mark.parametrize("override, field", [("sim.payload_kg=2", "payload_kg"),
+                                             ("sim.payload_com=[0,0]", "payload_com"),
                                              ("sim.floor_slope_axis=yaw", "floor_slope_axis"),
                                              ("sim.floor_step_height=0.2", "floor_step_height"),
                                              ("sim.link_mass_error=1", "link_mass_error")])

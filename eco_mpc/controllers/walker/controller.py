@@ -23,11 +23,13 @@ from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
 from eco_mpc.controllers.estimation import BaseStateEstimator, MomentumObserver, foot_force
 from eco_mpc.controllers.walker.config import WalkerConfig
+from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from planners.footstep_planner import DCMStepPlanner
 from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
+from wbc.feedback import JointFeedback
 from wbc.targets import SwingTarget, WBCTargets
 from wbc.timing import TickTimer
 
@@ -60,7 +62,8 @@ class MPCWalker:
     def __init__(self, config: WalkerConfig | None = None, urdf_path=None):
         self.cfg = cfg = config or WalkerConfig()
         self.robot = PinocchioRobot(urdf_path)
-        self.wbc = WholeBodyController(self.robot, cfg.wbc, cfg.feedback)
+        self.wbc = WholeBodyController(self.robot, cfg.wbc)
+        self.feedback = JointFeedback(cfg.feedback)
         self.estimator = BaseStateEstimator(self.robot, cfg.estimator)
         self.observer = MomentumObserver(self.robot, cfg.estimator.observer_gain)
         # the ablation that reads the simulator's state instead of the sensors says so
@@ -114,11 +117,11 @@ class MPCWalker:
         self.heading_ref = 0.0
         self._tick = 0
         self._t_last = state.t
-        q, v = self.estimator.reset(state)
+        q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
         self._estimate(q, v, state)
         self.xi = self.dcm_meas.copy()
-        self.wbc.feedback.reset(state.q, state.qdot)
+        self.feedback.reset(state.q, state.qdot)
         self._yaw_ref = float(np.mean([self.foot_yaw["l"], self.foot_yaw["r"]]))
         self.plan = None
 
@@ -181,14 +184,19 @@ class MPCWalker:
             return bool(state.truth.contact[_POINTS[side]].any())
         est, kin = self.cfg.estimator, self.wbc.kin
         z = kin.contact_pos[:, 2]
-        self.swing_height = float(z[_POINTS[side]].min() - z[_POINTS[_other(side)]].min())
+        i, j = (0, 2) if side == "l" else (2, 0)
+        self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
+        if self.swing_height > est.touchdown_height:
+            return False  # still in the air by the kinematics: the force estimate is not needed
         self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
-        return self.swing_height <= est.touchdown_height and self.swing_force_z > est.touchdown_force
+        return self.swing_force_z > est.touchdown_force
 
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
-        q, v = self.estimator.update(state, self._stance_feet())
+        # the model is evaluated once, at the predicted base state; the filter then corrects from it
+        q, v = self.estimator.predict(state)
         self._estimate(q, v, state)
+        self.estimator.correct(self.wbc.kin, v, self._stance_feet())
         a = self.cfg.dcm_filter
         if np.all(np.isfinite(self.dcm_meas)):
             self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
@@ -202,7 +210,7 @@ class MPCWalker:
         else:
             targets = self._walk(state, t)
         sol = self.wbc.solve(q, v, targets)
-        cmd = self.wbc.command(sol, state)
+        cmd = wbc_command(sol, state.q, state.qdot, self.feedback)
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
         return cmd
