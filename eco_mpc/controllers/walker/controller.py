@@ -34,6 +34,7 @@ from wbc.targets import SwingTarget, WBCTargets
 from wbc.timing import TickTimer
 
 BALANCE, SHIFT, WALK = "balance", "shift", "walk"
+OBSERVER_LEAD_S = 0.04  # s, the contact observer's start before the touchdown window (4 time constants)
 _POINTS = {"l": slice(0, 2), "r": slice(2, 4)}
 
 
@@ -119,6 +120,7 @@ class MPCWalker:
         self._t_last = state.t
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
+        self._observer_step = None
         self._estimate(q, v, state)
         self.xi = self.dcm_meas.copy()
         self.feedback.reset(state.q, state.qdot)
@@ -161,7 +163,7 @@ class MPCWalker:
             r = oMf[self._sole[s]].rotation
             self.foot_yaw[s] = math.atan2(r[1, 0], r[0, 0])
         self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
-        if not self.privileged:
+        if not self.privileged and self._observing(sensors.t):
             self.observer.update(q, v, kin.M, kin.h, sensors.tau)
 
     # ---- one tick ---------------------------------------------------------------------------
@@ -174,6 +176,21 @@ class MPCWalker:
         if self.mode == WALK:
             return {"l": self.stance == "l", "r": self.stance == "r"}
         return {"l": True, "r": True}
+
+    def _observing(self, t: float) -> bool:
+        """The contact observer runs from OBSERVER_LEAD_S before a step's touchdown window opens
+        (its first tick restarts it; it settles in a few 1 / observer_gain), so it costs nothing
+        while no touchdown can be taken."""
+        if self.mode != WALK:
+            return False
+        t_open = self.t_step + self.cfg.touchdown_min_fraction * self.cfg.planner.step_time
+        if t < t_open - OBSERVER_LEAD_S:
+            self._observer_step = None
+            return False
+        if self._observer_step != self.t_step:
+            self._observer_step = self.t_step
+            self.observer.reset()
+        return True
 
     def _landed(self, state, side: str) -> bool:
         """Has the swinging foot touched down? Its lowest point is within the estimator's touchdown
