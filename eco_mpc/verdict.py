@@ -16,6 +16,7 @@ import numpy as np
 
 from eco_mpc.provenance import package_versions
 from eco_mpc.state import GroundTruth
+from models.rotations import quat_wxyz_to_matrix, yaw_of_matrix, yaw_of_quat
 
 
 @dataclass(frozen=True)
@@ -150,21 +151,15 @@ class EstimationError:
 def _tilt_yaw_error_deg(q_est, q_true) -> tuple[float, float]:
     """(tilt error, yaw error) in degrees between two orientations (w, x, y, z): the angle between
     their body z axes, and the difference of their headings (the yaw of each body x axis)."""
-    def z_axis_and_yaw(q):
-        w, x, y, z = (float(c) for c in q)
-        n2 = w * w + x * x + y * y + z * z
-        # third column of R(q) / |q|^2, and atan2(R10, R00)
-        zx, zy, zz = 2 * (x * z + w * y) / n2, 2 * (y * z - w * x) / n2, 1 - 2 * (x * x + y * y) / n2
-        return (zx, zy, zz), math.atan2(2 * (x * y + w * z), w * w + x * x - y * y - z * z)
-
-    (a, ya), (b, yb) = z_axis_and_yaw(q_est), z_axis_and_yaw(q_true)
-    cos_tilt = max(-1.0, min(1.0, a[0] * b[0] + a[1] * b[1] + a[2] * b[2]))
-    return math.degrees(math.acos(cos_tilt)), abs(math.degrees(wrap_angle(ya - yb)))
+    r_est, r_true = quat_wxyz_to_matrix(q_est), quat_wxyz_to_matrix(q_true)
+    cos_tilt = max(-1.0, min(1.0, float(r_est[:, 2] @ r_true[:, 2])))
+    dyaw = wrap_angle(yaw_of_matrix(r_est) - yaw_of_matrix(r_true))
+    return math.degrees(math.acos(cos_tilt)), abs(math.degrees(dyaw))
 
 
-def yaw_of(quat_wxyz: np.ndarray) -> float:
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+def yaw_of(quat_wxyz) -> float:
+    """Heading (rad) of the base x axis (the rotation toolkit's yaw)."""
+    return yaw_of_quat(quat_wxyz)
 
 
 def wrap_angle(a: float) -> float:

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eco_mpc.config import check_ranges
-from models.frames import quat_wxyz_to_matrix
+from models.rotations import quat_wxyz_to_matrix
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 SIDES = ("l", "r")

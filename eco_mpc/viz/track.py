@@ -18,9 +18,10 @@ import numpy as np
 from eco_mpc.viz.footsteps import Footstep, actual_footsteps, load_footstep_files
 from eco_mpc.viz.runs import RunData
 from eco_mpc.viz.scene import RobotScene
+from models import bruce_data as bd
 
-GRAVITY = 9.81
-LIP_HEIGHT_M = 0.365
+GRAVITY = bd.GRAVITY
+LIP_HEIGHT_M = bd.VENDOR_WALKING_COM_HEIGHT  # the walker's CoM height, for runs that name none
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from eco_mpc.controllers.estimation import EstimatorConfig
+from models import bruce_data as bd
 from planners.config import StepPlannerConfig
 from planners.swing import SwingConfig
 from wbc.config import JointFeedbackConfig, WBCConfig
@@ -61,7 +62,7 @@ class WalkerConfig:
     wbc: WBCConfig = field(default_factory=WBCConfig)
     feedback: JointFeedbackConfig = field(default_factory=JointFeedbackConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
-    com_height: float = 0.365
+    com_height: float = bd.VENDOR_WALKING_COM_HEIGHT
     shift_time: float = 0.5
     dcm_filter: float = 0.9
     replan_period: int = 2

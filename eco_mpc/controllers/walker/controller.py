@@ -26,6 +26,7 @@ from eco_mpc.controllers.walker.config import WalkerConfig
 from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
+from models.rotations import rot_z, yaw_of_matrix
 from planners.footstep_planner import DCMStepPlanner
 from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
@@ -40,11 +41,6 @@ _POINTS = {"l": slice(0, 2), "r": slice(2, 4)}
 
 def _other(side: str) -> str:
     return "l" if side == "r" else "r"
-
-
-def _rot_z(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _min_jerk(u: float) -> tuple[float, float, float]:
@@ -161,7 +157,7 @@ class MPCWalker:
         self.foot_yaw = {}
         for s in "lr":
             r = oMf[self._sole[s]].rotation
-            self.foot_yaw[s] = math.atan2(r[1, 0], r[0, 0])
+            self.foot_yaw[s] = yaw_of_matrix(r)
         self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
         if not self.privileged and self._observing(sensors.t):
             self.observer.update(q, v, kin.M, kin.h, sensors.tau)
@@ -240,7 +236,7 @@ class MPCWalker:
         return float(min(self.ankle["l"][2], self.ankle["r"][2]) - bd.SOLE_DEPTH)
 
     def _base_rot(self, yaw: float) -> np.ndarray:
-        return _rot_z(yaw)
+        return rot_z(yaw)
 
     def _double_stance_targets(self, com_xy, com_vel_xy, com_acc_xy) -> WBCTargets:
         z = self._ground_z() + self.cfg.com_height
@@ -253,7 +249,7 @@ class MPCWalker:
 
     def _balance(self, state, t: float) -> WBCTargets:
         mid = 0.5 * (self.ankle["l"][:2] + self.ankle["r"][:2])
-        mid = mid + _rot_z(self._yaw_ref)[:2, :2] @ np.array([self.cfg.stand_com_offset_x, 0.0])
+        mid = mid + rot_z(self._yaw_ref)[:2, :2] @ np.array([self.cfg.stand_com_offset_x, 0.0])
         if self.walk_requested and not self.stop_requested:
             self._start_shift(t)
             return self._shift(state, t)
