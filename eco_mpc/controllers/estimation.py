@@ -4,10 +4,10 @@ the MIT Cheetah 3 estimator), with the line feet's toe and heel points as the an
 
 Orientation R is the IMU's own estimate (``imu_quat``) and the base angular velocity its gyro; the
 joint angles and rates are the encoders. With those known, the rest is linear. The state is the base
-position p and velocity v (world axes):
+position p, its velocity v and the bias b of the measured acceleration (world axes):
 
-    predict    p <- p + v dt + a dt^2 / 2,   v <- v + a dt,   a = R f_imu + g
-               (f_imu the accelerometer's specific force; the IMU sits at the base origin)
+    predict    p <- p + v dt + (a - b) dt^2 / 2,   v <- v + (a - b) dt,   b <- b (a random walk)
+               a = R f_imu + g  (f_imu the accelerometer's specific force; the IMU sits at the base origin)
     measure    p = a_k - R r_k(q)                       for each weight-bearing point k
                v = -R (J_k(q) qdot + omega x r_k(q))    (a planted point does not move)
 
@@ -16,8 +16,11 @@ on the tick it started to bear weight. Anchors are taken as exact (leg odometry:
 by what the velocity errors integrate to while the support changes hands), and the points' position
 and velocity measurements enter as their means with variances sigma^2 / n. A point bears weight when
 its foot is in stance and it is within ``roll_tolerance`` of that foot's lowest point: a foot rolling
-onto its toe at push-off anchors the toe, not a point that rises. The axes share F, H, Q and R, so one
-2 x 2 covariance (three numbers) serves all three axes: the filter is a few vector operations a tick.
+onto its toe at push-off anchors the toe, not a point that rises. The bias b takes up the
+accelerometer's offset and the gravity that leaks into the horizontal through the orientation
+estimate's tilt error (9.81 sin 0.5 deg = 0.09 m/s^2): without it the velocity estimate carries a
+steady error that the walker can turn into a fall. The axes share F, H, Q and R, so one 3 x 3
+covariance serves all three axes: the filter is a few small array operations a tick.
 
 Which feet are in stance is the controller's knowledge (its gait phase, confirmed by the foot forces
 that :class:`MomentumObserver` estimates from the motor torques), never the simulator's contact flags.
@@ -48,7 +51,11 @@ class EstimatorConfig:
 
     kind: 'kalman' (from the sensors; the default) or 'oracle' (simulator ground truth: a labelled
         ablation, the run is marked privileged).
-    accel_noise: process noise on the base acceleration (IMU noise plus bias), m/s^2.
+    accel_noise: process noise on the base acceleration (IMU noise, unmodelled motion), m/s^2.
+    accel_bias_std: prior 1-sigma of the acceleration bias (accelerometer offset plus the gravity a
+        tilt error leaks into the horizontal), m/s^2.
+    accel_bias_walk: random walk of that bias (it turns with the heading when the robot turns),
+        m/s^2/sqrt(s).
     kin_pos_noise: leg kinematics position measurement noise (encoders, model), m.
     kin_vel_noise: leg kinematics velocity measurement noise (encoder rates, gyro), m/s.
     roll_tolerance: a stance foot's toe or heel bears weight when within this height (m) of the
@@ -61,6 +68,8 @@ class EstimatorConfig:
 
     kind: str = "kalman"
     accel_noise: float = 1.0
+    accel_bias_std: float = 0.2
+    accel_bias_walk: float = 0.02
     kin_pos_noise: float = 0.002
     kin_vel_noise: float = 0.03
     roll_tolerance: float = 0.002
@@ -71,7 +80,8 @@ class EstimatorConfig:
     def __post_init__(self):
         if self.kind not in ("kalman", "oracle"):
             raise ValueError(f"EstimatorConfig.kind must be 'kalman' or 'oracle', got {self.kind!r}")
-        check_ranges(self, (("accel_noise", 1e-4, 100.0), ("kin_pos_noise", 1e-5, 0.1),
+        check_ranges(self, (("accel_noise", 1e-4, 100.0), ("accel_bias_std", 1e-6, 10.0),
+                            ("accel_bias_walk", 0.0, 10.0), ("kin_pos_noise", 1e-5, 0.1),
                             ("kin_vel_noise", 1e-4, 1.0), ("roll_tolerance", 0.0, 0.05),
                             ("touchdown_force", 0.0, 100.0), ("touchdown_height", 0.0, 0.1),
                             ("observer_gain", 1.0, 1000.0)))
@@ -83,22 +93,26 @@ class BaseKalmanFilter:
     def __init__(self, config: EstimatorConfig, dt: float = 0.001):
         self.cfg = config
         self.dt = dt
-        self.x = np.zeros((2, 3))  # rows p, v; columns x, y, z
-        self.P = (1e-6, 0.0, 1e-4)  # the shared covariance [[pp, pv], [pv, vv]] as three floats
+        self.x = np.zeros((3, 3))  # rows p, v, b; columns x, y, z
+        self.P = np.diag([1e-6, 1e-4, config.accel_bias_std ** 2])
         self.anchors = np.zeros((4, 3))
         self.planted = np.zeros(4, dtype=bool)
-        qa = config.accel_noise ** 2
-        self._q = (qa * dt**4 / 4, qa * dt**3 / 2, qa * dt * dt)
+        self.F = np.array([[1.0, dt, -0.5 * dt * dt], [0.0, 1.0, -dt], [0.0, 0.0, 1.0]])
+        qa, qb = config.accel_noise ** 2, config.accel_bias_walk ** 2
+        self.Q = np.array([[qa * dt**4 / 4, qa * dt**3 / 2, 0.0], [qa * dt**3 / 2, qa * dt * dt, 0.0],
+                           [0.0, 0.0, qb * dt]])
+        self._b = np.array([0.5 * dt * dt, dt, 0.0])
         self._r_pos = config.kin_pos_noise ** 2
         self._r_vel = config.kin_vel_noise ** 2
 
     def reset(self, base_pos, point_pos: np.ndarray, base_vel=None) -> None:
         self.x[0] = base_pos
         self.x[1] = 0.0 if base_vel is None else base_vel
+        self.x[2] = 0.0
         # the reset positions are the anchors of every point that bears weight from the start
         self.anchors[:] = point_pos
         self.planted = np.ones(4, dtype=bool)
-        self.P = (1e-6, 0.0, 1e-4)
+        self.P = np.diag([1e-6, 1e-4, self.cfg.accel_bias_std ** 2])
 
     def update(self, acc_world: np.ndarray, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """One predict/correct step. ``rel_pos[k]`` = R r_k, ``point_vel[k]`` = R (J_k qdot + w x r_k),
@@ -107,17 +121,14 @@ class BaseKalmanFilter:
         self.correct(rel_pos, point_vel, planted)
 
     def predict(self, acc_world: np.ndarray) -> None:
-        """p += v dt + a dt^2 / 2, v += a dt; P <- F P F^T + Q, F = [[1, dt], [0, 1]]."""
-        dt, x = self.dt, self.x
-        x[0] += dt * x[1] + (0.5 * dt * dt) * acc_world
-        x[1] += dt * acc_world
-        pp, pv, vv = self.P
-        qpp, qpv, qvv = self._q
-        self.P = (pp + 2 * dt * pv + dt * dt * vv + qpp, pv + dt * vv + qpv, vv + qvv)
+        """x <- F x + [dt^2/2, dt, 0] a;  P <- F P F^T + Q."""
+        x = self.x
+        x[:] = self.F @ x + np.outer(self._b, acc_world)
+        self.P = self.F @ self.P @ self.F.T + self.Q
 
     def correct(self, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """Anchor the points that start to bear weight, then update with the planted points' mean
-        position and velocity measurements (see :meth:`update` for the arguments)."""
+        position and velocity measurements (H = [I2 0]; see :meth:`update` for the arguments)."""
         x = self.x
         flags = planted.tolist()
         was = self.planted.tolist()
@@ -129,21 +140,15 @@ class BaseKalmanFilter:
         if n == 0:
             return
         w = planted * (1.0 / n)  # the mean over the planted points as one product
-        y_pos = w @ (self.anchors - rel_pos)
-        y_vel = -(w @ point_vel)
-        # joint update with H = I (both p and v measured), R = diag(r_p, r_v) / n: K = P (P + R)^-1
-        pp, pv, vv = self.P
-        rp, rv = self._r_pos / n, self._r_vel / n
-        a, b, d = pp + rp, pv, vv + rv
+        e = np.array([w @ (self.anchors - rel_pos), -(w @ point_vel)]) - x[:2]
+        P = self.P
+        # S = H P H^T + R (2 x 2) inverted in closed form; K = P H^T S^-1 (3 x 2)
+        a, b, d = P[0, 0] + self._r_pos / n, P[0, 1], P[1, 1] + self._r_vel / n
         det = a * d - b * b
-        ia, ib, id_ = d / det, -b / det, a / det
-        k11, k12 = pp * ia + pv * ib, pp * ib + pv * id_
-        k21, k22 = pv * ia + vv * ib, pv * ib + vv * id_
-        e_pos, e_vel = y_pos - x[0], y_vel - x[1]
-        x[0] += k11 * e_pos + k12 * e_vel
-        x[1] += k21 * e_pos + k22 * e_vel
-        # P <- (I - K) P
-        self.P = ((1 - k11) * pp - k12 * pv, (1 - k11) * pv - k12 * vv, -k21 * pv + (1 - k22) * vv)
+        s_inv = np.array([[d, -b], [-b, a]]) / det
+        K = P[:, :2] @ s_inv
+        x += K @ e
+        self.P = P - K @ P[:2]
 
     @property
     def base_pos(self) -> np.ndarray:

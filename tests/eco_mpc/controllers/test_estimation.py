@@ -21,13 +21,28 @@ def test_the_filter_follows_a_base_gliding_over_a_planted_toe():
     p0 = np.array([0.0, 0.05, 0.42])
     kf.reset(p0, points)  # starts at rest: the velocity must be found
     planted = np.array([True, False, False, False])
-    for k in range(1, 400):
+    for k in range(1, 3000):
         p = p0 + v_true * k * 0.001
         point_vel = np.tile(-v_true, (4, 1))  # R (J qdot + w x r) of a planted point is -v
         kf.update(np.zeros(3), points - p, point_vel, planted)
-    np.testing.assert_allclose(kf.base_vel, v_true, atol=1e-4)
+    np.testing.assert_allclose(kf.base_vel, v_true, atol=1e-3)  # 1 mm/s, after the bias transient
     # the toe keeps the anchor it had at the reset (exact), so the base position is found too
     np.testing.assert_allclose(kf.anchors[0], points[0], atol=1e-9)
+    np.testing.assert_allclose(kf.base_pos, p, atol=1e-4)
+
+
+def test_the_filter_learns_an_accelerometer_bias_from_the_legs():
+    """Standing on planted feet with an accelerometer that reads 0.3 m/s^2 forward (an offset, or
+    gravity leaking through a 1.75 deg tilt error): the bias state takes it up and the velocity
+    estimate stays at zero."""
+    kf = BaseKalmanFilter(EstimatorConfig(), dt=0.001)
+    points = np.array([[0.05, 0.07, 0.0], [-0.035, 0.07, 0.0], [0.05, -0.07, 0.0], [-0.035, -0.07, 0.0]])
+    p = np.array([0.0, 0.0, 0.42])
+    kf.reset(p, points)
+    for _ in range(4000):
+        kf.update(np.array([0.3, 0.0, 0.0]), points - p, np.zeros((4, 3)), np.ones(4, bool))
+    np.testing.assert_allclose(kf.x[2], [0.3, 0.0, 0.0], atol=0.02)
+    np.testing.assert_allclose(kf.base_vel, 0.0, atol=2e-3)
     np.testing.assert_allclose(kf.base_pos, p, atol=1e-4)
 
 
