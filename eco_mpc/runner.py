@@ -29,6 +29,8 @@ from models.bruce_data import JOINT_NAMES
 #: physics steps between samples of a controller's state estimate for the estimation-error meter
 #: (100 Hz: statistically the same RMS as every tick, at a tenth of the cost inside the timed loop)
 ESTIMATE_SAMPLE_STEPS = 10
+#: physics steps between samples of the heading for the yaw-change meter
+YAW_SAMPLE_STEPS = 10
 
 
 @dataclass(frozen=True)
@@ -121,9 +123,11 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
             est_err.add(estimate(), truth)
         truth = sim.step(command)
         sensors = sim.sense()
-        yaw_now = yaw_of(truth.base_quat)
-        yaw_total += wrap_angle(yaw_now - yaw_prev)
-        yaw_prev = yaw_now
+        if (k + 1) % YAW_SAMPLE_STEPS == 0:
+            # the heading unwrapped every 10 ms (a turn of pi in 10 ms is far beyond any gait)
+            yaw_now = yaw_of(truth.base_quat)
+            yaw_total += wrap_angle(yaw_now - yaw_prev)
+            yaw_prev = yaw_now
         if k + 1 > window_step:
             # the meters read the true joint velocities, never the encoders
             meter.update(truth.tau, truth.qdot)
@@ -142,6 +146,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
             if stop_on_fall:
                 break
     wall = time.perf_counter() - wall0
+    yaw_total += wrap_angle(yaw_of(truth.base_quat) - yaw_prev)
     verdict = measure(sim, seed, duration_s, truth, window_truth, meter, fall_reason, fall_time, wall, events,
                       window_start_s, float(np.degrees(yaw_total)))
     summary = {

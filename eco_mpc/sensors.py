@@ -112,8 +112,14 @@ class SensorModel:
         cfg = self.config
         self._imu_delay = int(round(cfg.imu_latency_s / dt)) if cfg.datasheet else 0
         self._enc_delay = int(round(cfg.encoder_latency_s / dt)) if cfg.datasheet else 0
-        self._gyro_sigma = GYRO_NOISE_DENSITY * math.sqrt(BANDWIDTH_HZ) if cfg.datasheet else 0.0
-        self._acc_sigma = ACC_NOISE_DENSITY * math.sqrt(BANDWIDTH_HZ) if cfg.datasheet else 0.0
+        gyro_sigma = GYRO_NOISE_DENSITY * math.sqrt(BANDWIDTH_HZ) if cfg.datasheet else 0.0
+        acc_sigma = ACC_NOISE_DENSITY * math.sqrt(BANDWIDTH_HZ) if cfg.datasheet else 0.0
+        orient_sigma = cfg.orientation_noise if cfg.datasheet else 0.0
+        n = n_joints
+        self._scale = np.concatenate([np.full(n, cfg.joint_pos_noise), np.full(n, cfg.joint_vel_noise),
+                                      np.full(3, math.hypot(gyro_sigma, cfg.gyro_noise)), np.full(3, acc_sigma),
+                                      np.full(3, math.hypot(orient_sigma, cfg.euler_noise))])
+        self._rotate = cfg.datasheet or cfg.euler_noise > 0
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -131,11 +137,12 @@ class SensorModel:
         self._z = np.empty((0, 0))
         self._k = _CHUNK
 
-    def _normals(self) -> np.ndarray:
-        """One tick's independent standard normals: q (n), qdot (n), then the datasheet gyro, acc and
-        orientation noise (3 each) and the extra gyro and orientation noise (3 each)."""
+    def _noise(self) -> np.ndarray:
+        """This tick's white noise, drawn a second at a time and scaled once per chunk: q (n), qdot (n),
+        then gyro, accelerometer and orientation (3 each). The datasheet and the extra noise of a
+        channel are independent Gaussians, so they are drawn as one of variance sigma_1^2 + sigma_2^2."""
         if self._k >= _CHUNK:
-            self._z = self._rng.standard_normal((_CHUNK, 2 * self.n + 15))
+            self._z = self._rng.standard_normal((_CHUNK, 2 * self.n + 9)) * self._scale
             self._k = 0
         z = self._z[self._k]
         self._k += 1
@@ -144,7 +151,7 @@ class SensorModel:
     def read(self, truth: GroundTruth, gyro: np.ndarray, acc: np.ndarray, quat: np.ndarray) -> SensorReadout:
         """The readout of this tick from the exact state and the exact IMU channels (body frame)."""
         cfg, n = self.config, self.n
-        z = self._normals()
+        z = self._noise()
         # encoders: quantize, differentiate, filter, add the extra noise, delay
         if cfg.datasheet:
             q = np.round(truth.q / ENCODER_STEP_RAD) * ENCODER_STEP_RAD
@@ -157,21 +164,19 @@ class SensorModel:
             self._v_filt = qdot if self._v_filt is None else a * self._v_filt + (1.0 - a) * qdot
             qdot = self._v_filt
         if cfg.joint_pos_noise:
-            q = q + cfg.joint_pos_noise * z[:n]
+            q = q + z[:n]
         if cfg.joint_vel_noise:
-            qdot = qdot + cfg.joint_vel_noise * z[n:2 * n]
-        self._enc_hist.append((q, qdot, truth.tau.copy()))
-        q, qdot, tau = self._enc_hist[0]
+            qdot = qdot + z[n:2 * n]
+        tau = truth.tau.copy()
+        if self._enc_delay:
+            self._enc_hist.append((q, qdot, tau))
+            q, qdot, tau = self._enc_hist[0]
         # IMU: noise, bias, orientation error, delay
         zi = z[2 * n:]
-        gyro_m = gyro + self.gyro_bias + (self._gyro_sigma * zi[0:3] if self._gyro_sigma else 0.0)
-        if cfg.gyro_noise:
-            gyro_m = gyro_m + cfg.gyro_noise * zi[9:12]
-        acc_m = acc + self.acc_bias + (self._acc_sigma * zi[3:6] if self._acc_sigma else 0.0)
-        rot_err = self.orientation_bias + (cfg.orientation_noise * zi[6:9] if cfg.datasheet else 0.0)
-        if cfg.euler_noise:
-            rot_err = rot_err + cfg.euler_noise * zi[12:15]
-        quat_m = perturb_quat(quat, rot_err) if cfg.datasheet or cfg.euler_noise else quat.copy()
-        self._imu_hist.append((gyro_m, acc_m, quat_m))
-        gyro_m, acc_m, quat_m = self._imu_hist[0]
+        gyro_m = gyro + self.gyro_bias + zi[0:3]
+        acc_m = acc + self.acc_bias + zi[3:6]
+        quat_m = perturb_quat(quat, self.orientation_bias + zi[6:9]) if self._rotate else quat.copy()
+        if self._imu_delay:
+            self._imu_hist.append((gyro_m, acc_m, quat_m))
+            gyro_m, acc_m, quat_m = self._imu_hist[0]
         return SensorReadout(t=truth.t, q=q, qdot=qdot, imu_gyro=gyro_m, imu_acc=acc_m, imu_quat=quat_m, tau=tau)
