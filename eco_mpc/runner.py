@@ -132,7 +132,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         if k + 1 > window_step:
             # the meters read the true joint velocities, never the encoders
             meter.update(truth.tau, truth.qdot)
-            path.update(yaw_now, truth.base_lin_vel)
+            path.update(truth.base_quat, truth.base_lin_vel)
         if k + 1 == window_step:
             window_truth = truth
         if rec is not None:

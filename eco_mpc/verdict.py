@@ -185,9 +185,13 @@ class PathMeter:
         self.lateral_m = 0.0
         self.steps = 0
 
-    def update(self, yaw: float, base_lin_vel) -> None:
-        """One step: ``yaw`` (rad) and the base velocity (m/s, world) after it."""
-        c, s = math.cos(yaw), math.sin(yaw)
+    def update(self, base_quat, base_lin_vel) -> None:
+        """One step: the base orientation (w, x, y, z) and velocity (m/s, world) after it. The heading
+        is the base x axis on the horizontal plane, read from the quaternion without trigonometry."""
+        w, x, y, z = base_quat.tolist() if hasattr(base_quat, "tolist") else base_quat
+        hx, hy = 1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)
+        n = math.sqrt(hx * hx + hy * hy)
+        c, s = (hx / n, hy / n) if n > 0.0 else (1.0, 0.0)
         vx, vy = float(base_lin_vel[0]), float(base_lin_vel[1])
         self.forward_m += (c * vx + s * vy) * self.dt
         self.lateral_m += (c * vy - s * vx) * self.dt

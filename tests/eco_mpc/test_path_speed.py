@@ -17,7 +17,8 @@ def circle(v: float, vy: float, yaw_rate: float, duration: float, dt: float = 0.
     for k in range(int(round(duration / dt))):
         yaw = yaw_rate * (k + 1) * dt
         c, s = math.cos(yaw), math.sin(yaw)
-        meter.update(yaw, np.array([c * v - s * vy, s * v + c * vy, 0.0]))
+        meter.update(np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]),
+                     np.array([c * v - s * vy, s * v + c * vy, 0.0]))
     return meter
 
 
