@@ -61,8 +61,10 @@ def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: st
     walker = make_controller("mpc", estimator={"kind": estimator})
     log = _CommandLog(walker)
     pose = start_pose(walker)
+    cpu0 = time.process_time()
     result = run_controller(log, duration, seed=seed, pose=pose, commands=[CommandEvent(0.0, speed)],
                             window_start_s=min(5.0, duration / 2), record=False)
+    cpu = time.process_time() - cpu0
     s = result.summary
     wbc = walker.wbc.stats()
     planner_us = _us(walker.planner.stats.solve_times_s)
@@ -70,6 +72,7 @@ def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: st
     ctrl = walker.tick_timer.summary()
     return {
         "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
+        "cpu_time_s": cpu, "cpu_real_time_factor": s["sim_time_s"] / cpu if cpu > 0 else float("nan"),
         "fell": s["fell"], "steps": s["controller_stats"]["steps"], "qp_failures": s["controller_stats"]["qp_failures"],
         "estimation": s["estimation"],
         "controller_median_us": ctrl["median_us"], "controller_p99_us": ctrl["p99_us"],
@@ -93,6 +96,9 @@ def main(argv=None) -> None:
     r = run(args.speed, args.duration, args.seed, args.estimator)
     print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed}, estimator "
           f"{args.estimator} (load average {load}, {os.cpu_count()} CPUs)")
+    print(f"  whole loop       real-time factor per CPU second {r['cpu_real_time_factor']:.2f}  "
+          f"({r['sim_time_s']:.2f} s simulated in {r['cpu_time_s']:.2f} s of this process's CPU time; the wall-clock "
+          f"figure below counts time other processes took)")
     print(f"  whole loop       real-time factor {r['real_time_factor']:.2f}  "
           f"({r['sim_time_s']:.2f} s simulated in {r['wall_time_s']:.2f} s wall; {r['steps']} steps, "
           f"fell {r['fell']}, QP failures {r['qp_failures']})")
