@@ -19,6 +19,7 @@ bench applies Kd explicitly through motor torques.
 from __future__ import annotations
 
 import copy
+import time
 
 import mujoco
 import numpy as np
@@ -88,6 +89,8 @@ class MujocoCpuBackend(PhysicsBackend):
             bounds = np.linspace(0, self.num_envs, self.num_threads + 1).astype(int)
             self._chunks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
             self._pool = ThreadPoolExecutor(self.num_threads)
+        #: seconds spent in the mj_step loops (mean over threads) and in the rest of step(), when a dict
+        self.profile: dict | None = None
 
     def close(self) -> None:
         if self._pool is not None:
@@ -145,17 +148,24 @@ class MujocoCpuBackend(PhysicsBackend):
         args = (np.asarray(target_prev, dtype=float), np.asarray(target, dtype=float),
                 np.asarray(delay_steps)[:, None], np.asarray(kp, dtype=float), np.asarray(kd, dtype=float),
                 np.asarray(strength, dtype=float)[:, None], np.asarray(push_force, dtype=float), int(push_steps))
+        start = time.perf_counter()
         if self._pool is None:
-            energy[:] = self._policy_step_chunk(self._chunks[0], *args)
+            energy[:], physics_s = self._policy_step_chunk(self._chunks[0], *args)
         else:
             futures = [(c, self._pool.submit(self._policy_step_chunk, c, *args)) for c in self._chunks]
+            physics_s = 0.0
             for c, f in futures:
-                energy[c] = f.result()
+                energy[c], t = f.result()
+                physics_s += t / len(futures)
+        if self.profile is not None:
+            self.profile["physics_s"] = self.profile.get("physics_s", 0.0) + physics_s
+            self.profile["pd_s"] = self.profile.get("pd_s", 0.0) + time.perf_counter() - start - physics_s
         return energy
 
     def _policy_step_chunk(self, chunk: slice, target_prev, target, delay_steps, kp, kd, strength, push_force,
-                           push_steps) -> np.ndarray:
-        """All physics steps of one policy step for the envs in ``chunk`` (a thread's share)."""
+                           push_steps) -> tuple[np.ndarray, float]:
+        """All physics steps of one policy step for the envs in ``chunk`` (a thread's share); returns
+        the energy and the seconds spent in the ``mj_step`` loops."""
         models, datas = self.models[chunk], self.datas[chunk]
         qpos_views, qvel_views = self._qpos[chunk], self._qvel[chunk]
         target_prev, target, delay_steps = target_prev[chunk], target[chunk], delay_steps[chunk]
@@ -165,6 +175,7 @@ class MujocoCpuBackend(PhysicsBackend):
         energy = np.zeros(k)
         pushed = np.flatnonzero(np.any(push_force != 0.0, axis=1))
         tau = np.empty((k, N_JOINTS))
+        physics_s = 0.0
         for s in range(self.decimation):
             qpos = np.stack(qpos_views)
             qvel = np.stack(qvel_views)
@@ -179,13 +190,15 @@ class MujocoCpuBackend(PhysicsBackend):
             elif s == push_steps:
                 for i in pushed:
                     datas[i].xfrc_applied[self.base_body, :3] = 0.0
+            t0 = time.perf_counter()
             for m, d, c in zip(models, datas, ctrl):
                 d.ctrl[:] = c
                 mujoco.mj_step(m, d)
+            physics_s += time.perf_counter() - t0
         for i in pushed:
             datas[i].xfrc_applied[self.base_body, :3] = 0.0
         self._tau[chunk] = tau
-        return energy
+        return energy, physics_s
 
     def read(self) -> BatchState:
         n = self.num_envs

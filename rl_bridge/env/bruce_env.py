@@ -42,6 +42,12 @@ def make_backend(cfg: EnvConfig) -> PhysicsBackend:
     if cfg.backend == "mujoco_cpu":
         return MujocoCpuBackend(cfg.num_envs, clamp_nm=cfg.clamp_nm, per_env_models=cfg.randomize,
                                 decimation=cfg.decimation, num_threads=cfg.physics_threads)
+    if cfg.backend == "mujoco_batch":
+        from rl_bridge.env.batched_mjbatch import MujocoBatchBackend
+
+        return MujocoBatchBackend(cfg.num_envs, clamp_nm=cfg.clamp_nm, per_env_models=cfg.randomize,
+                                  decimation=cfg.decimation, num_threads=cfg.physics_threads,
+                                  integration_dt=cfg.integration_dt)
     if cfg.backend == "mujoco_warp":
         from rl_bridge.env.batched_warp import MujocoWarpBackend
 

@@ -194,7 +194,7 @@ class RewardConfig:
                                                   0.0, 1.0)
 
 
-BACKENDS = ("mujoco_cpu", "mujoco_warp")
+BACKENDS = ("mujoco_cpu", "mujoco_batch", "mujoco_warp")
 STEPPING = ("exact",)
 
 
@@ -204,12 +204,15 @@ class EnvConfig:
 
     physics_dt is fixed at 1 ms (the bench), decimation 10 (policy at 100 Hz). backend:
     ``'mujoco_cpu'`` (MuJoCo, float64, bitwise the bench's physics) or ``'mujoco_warp'`` (MuJoCo Warp,
-    float32, for GPUs; the ``[gpu]`` extra). physics_device: ``'auto'``, ``'cpu'``, ``'cuda'`` or
+    float32, for GPUs; the ``[gpu]`` extra) or ``'mujoco_batch'`` (MuJoCo's ``mujoco.batch`` thread
+    pool stepping all envs in C with the same explicit PD, bitwise ``mujoco_cpu``'s trajectories). physics_device: ``'auto'``, ``'cpu'``, ``'cuda'`` or
     ``'cuda:N'``; only ``mujoco_warp`` runs anywhere but the CPU (``'auto'`` takes the first CUDA
     device there, else Warp's CPU device). cuda_graph: ``mujoco_warp`` on CUDA replays each policy step
     as a recorded CUDA graph. stepping: only ``'exact'`` (the bench's explicit PD every
     1 kHz step). physics_threads: threads stepping the envs of ``mujoco_cpu`` (MuJoCo releases the GIL
-    in mj_step; results do not depend on it). episode_s: time limit
+    in mj_step; results do not depend on it; for ``mujoco_batch`` the batch's C threads).
+    integration_dt: MuJoCo's step; 0.001 s is the bench, 0.002 s (``mujoco_batch`` only) a coarse option
+    that evaluates the PD every 2 ms (see :mod:`rl_bridge.env.batched_mjbatch`). episode_s: time limit
     (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
     one that ends by the bench's fall rule is not.
     """
@@ -228,6 +231,7 @@ class EnvConfig:
     cuda_graph: bool = False
     stepping: str = "exact"
     physics_threads: int = 1
+    integration_dt: float = 0.001
     seed: int = 0
     randomize: bool = True
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
@@ -265,6 +269,10 @@ class EnvConfig:
         if isinstance(self.physics_threads, bool) or not isinstance(self.physics_threads, int) \
                 or not 1 <= self.physics_threads <= 256:
             raise ValueError(f"EnvConfig.physics_threads must be an integer in [1, 256], got {self.physics_threads!r}")
+        if not any(abs(self.integration_dt - v) < 1e-12 for v in (0.001, 0.002)):
+            raise ValueError(f"EnvConfig.integration_dt={self.integration_dt!r} must be 0.001 (the bench) or 0.002 s")
+        if self.integration_dt > 0.0015 and self.backend != "mujoco_batch":
+            raise ValueError("EnvConfig.integration_dt=0.002 is implemented by backend='mujoco_batch' only")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"EnvConfig.seed must be an integer >= 0, got {self.seed!r}")
         for name, cls in (("randomization", RandomizationConfig), ("disturbances", DisturbanceConfig),

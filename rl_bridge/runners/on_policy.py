@@ -14,6 +14,7 @@ resumes where it stopped. On resume the environments start fresh episodes.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import time
@@ -33,7 +34,14 @@ from rl_bridge.networks import ActorCritic
 @dataclass
 class RunnerConfig:
     """Runner settings: steps per env per iteration (ECO code: 60), checkpoint interval (iterations),
-    output directory, torch device, episode-statistics window, progress bar on/off."""
+    output directory, torch device, episode-statistics window, progress bar on/off.
+
+    ``update_threads``: torch CPU threads during the learning update only (0: as set for the process;
+    the physics threads are idle then, so the update may take every core while the rollout keeps one
+    inference thread). ``update_bf16``: run the update's forward and backward passes under CPU bf16
+    autocast (AMX on recent Xeons, about 4x faster matmuls here; the stored log-probabilities stay
+    float32, so the PPO ratio carries bf16 rounding of the action mean, about 0.4 % of its size).
+    """
 
     num_steps_per_env: int = 60
     save_interval: int = 50
@@ -44,6 +52,8 @@ class RunnerConfig:
     actor_hidden: tuple[int, ...] = (512, 256, 128)
     critic_hidden: tuple[int, ...] = (768, 256, 128)
     init_std: float = 1.0
+    update_threads: int = 0
+    update_bf16: bool = False
 
     def __post_init__(self):
         for name in ("num_steps_per_env", "save_interval", "episode_window"):
@@ -58,6 +68,11 @@ class RunnerConfig:
         self.critic_hidden = tuple(int(h) for h in self.critic_hidden)
         if not self.actor_hidden or not self.critic_hidden or min(self.actor_hidden + self.critic_hidden) < 1:
             raise ValueError("RunnerConfig.actor_hidden / critic_hidden need at least one layer of width >= 1")
+        if isinstance(self.update_threads, bool) or not isinstance(self.update_threads, int) \
+                or not 0 <= self.update_threads <= 256:
+            raise ValueError(f"RunnerConfig.update_threads must be an integer in [0, 256], got {self.update_threads!r}")
+        if not isinstance(self.update_bf16, bool):
+            raise ValueError(f"RunnerConfig.update_bf16 must be true or false, got {self.update_bf16!r}")
         if not (0.0 < self.init_std <= 10.0):
             raise ValueError(f"RunnerConfig.init_std={self.init_std} is outside (0, 10]")
 
@@ -148,7 +163,8 @@ class OnPolicyRunner:
                 collect_s = time.perf_counter() - start
                 alg.compute_returns(critic_obs)
                 t_learn = time.perf_counter()
-                metrics = alg.update()
+                with self._update_context():
+                    metrics = alg.update()
                 learn_s = time.perf_counter() - t_learn
                 steps = cfg.num_steps_per_env
                 row = self._row(metrics, reward_sum / steps, cost_sum / steps, {k: v / steps for k, v in terms_sum.items()},
@@ -170,6 +186,19 @@ class OnPolicyRunner:
         if self._writer is not None:
             self._writer.flush()
         return self.rows
+
+    @contextlib.contextmanager
+    def _update_context(self):
+        """The update's thread count and bf16 autocast (RunnerConfig.update_threads / update_bf16)."""
+        threads = torch.get_num_threads()
+        if self.cfg.update_threads:
+            torch.set_num_threads(self.cfg.update_threads)
+        bf16 = self.cfg.update_bf16 and self.device.type == "cpu"
+        try:
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                yield
+        finally:
+            torch.set_num_threads(threads)
 
     def _t(self, x: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(np.asarray(x, dtype=np.float32), device=self.device)

@@ -1,8 +1,10 @@
 """The training env's physics, read-out, observations and falls are the bench's: replay one action
 sequence through BruceEnv (1 env, no randomization) and through eco_mpc's Simulator driven the
-PolicyController way, with the bench's fall monitor stepped every 1 ms."""
+PolicyController way, with the bench's fall monitor stepped every 1 ms. Both CPU back ends: the
+default ``mujoco_cpu`` and ``mujoco_batch`` (``mujoco.batch``, read-out from contact sensors)."""
 
 import numpy as np
+import pytest
 
 from eco_mpc.actuator import ActuatorCommand, ActuatorConfig
 from eco_mpc.sensors import SensorConfig
@@ -64,12 +66,21 @@ def _bench_run(actions, command):
     return np.array(obs), np.array(qpos), np.array(qvel), np.array(clamped), np.array(energy), readout, fall
 
 
-def test_env_replays_the_bench_trajectory():
+def _plant_state(env) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, qvel) of env 0, copied, from either CPU back end."""
+    b = env.backend
+    if hasattr(b, "datas"):
+        return b.datas[0].qpos.copy(), b.datas[0].qvel.copy()
+    return b.batch.bind("qpos")[0].copy(), b.batch.bind("qvel")[0].copy()
+
+
+@pytest.mark.parametrize("backend", ["mujoco_cpu", "mujoco_batch"])
+def test_env_replays_the_bench_trajectory(backend):
     actions = _actions()
     command = np.array([0.1, 0.0, 0.2])
     obs_b, qpos_b, qvel_b, clamped, energy_b, readout_b, fall_b = _bench_run(actions, command)
     env = BruceEnv(EnvConfig(num_envs=1, randomize=False, randomization=fixed_randomization(),
-                             disturbances=no_disturbances(), episode_s=10.0))
+                             disturbances=no_disturbances(), episode_s=10.0, backend=backend))
     env.reset()
     env.set_commands(command)
     # the command is drawn at reset; rebuild the first observation with the replay's command
@@ -80,15 +91,15 @@ def test_env_replays_the_bench_trajectory():
     fall_e = None
     for a in actions:
         obs_e.append(obs[0].copy())
-        d = env.backend.datas[0]
         obs, _, _, costs, dones, timeouts, info = env.step(a[None])
         energy_e.append(costs[0, 0])
         if dones[0]:  # the env has reset itself; compare up to the fall
             fall_e = (len(qpos_e) + 1, [r for r, c in info["fall_counts"].items() if c])
             assert not timeouts[0]
             break
-        qpos_e.append(d.qpos.copy())
-        qvel_e.append(d.qvel.copy())
+        qpos, qvel = _plant_state(env)
+        qpos_e.append(qpos)
+        qvel_e.append(qvel)
         st = env.state
         readout_e.append({"contact": st.contact[0], "contact_force": st.contact_force[0],
                           "non_foot_contact": st.non_foot_contact[0], "tau": st.tau[0]})
@@ -118,10 +129,11 @@ def test_env_replays_the_bench_trajectory():
     assert np.ptp(qpos_b[:, 7:17], axis=0).max() > 0.05
 
 
-def test_threaded_stepping_gives_the_same_trajectories():
+@pytest.mark.parametrize("backend", ["mujoco_cpu", "mujoco_batch"])
+def test_threaded_stepping_gives_the_same_trajectories(backend):
     results = []
     for threads in (1, 2):
-        env = BruceEnv(EnvConfig(num_envs=5, physics_threads=threads, seed=7))
+        env = BruceEnv(EnvConfig(num_envs=5, physics_threads=threads, seed=7, backend=backend))
         obs, critic = env.reset()
         rng = np.random.default_rng(1)
         for _ in range(5):
