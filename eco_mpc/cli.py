@@ -255,6 +255,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_train_commands(sub)
 
+    from rl_bridge.distill.cli import add_distill_command
+
+    add_distill_command(sub)
+
     from rl_bridge.runners.curves import add_curves_command
 
     add_curves_command(sub)

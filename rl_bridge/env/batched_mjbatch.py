@@ -38,6 +38,7 @@ from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
 from models.loaders import MJCF_PATH, ground_base_height
 from rl_bridge.env.backend import BatchState, PhysicsBackend
+from rl_bridge.env.batched_mujoco import nominal_plant_params
 
 N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
@@ -113,11 +114,7 @@ class MujocoBatchBackend(PhysicsBackend):
         self.leg_dofs = self.vadr[:N_LEG]
         self._scratch = mujoco.MjData(m)
         self._tau = np.zeros((n, N_JOINTS))
-        self._nominal = {"body_mass": m.body_mass[self.base_body].copy(),
-                         "body_ipos": m.body_ipos[self.base_body].copy(),
-                         "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
-                         "dof_frictionloss": m.dof_frictionloss[self.leg_dofs].copy(),
-                         "dof_armature": m.dof_armature[self.leg_dofs].copy()}
+        self._nominal = nominal_plant_params(m, self.base_body, self.leg_dofs)
         self._fields = ({name: b.expand(name) for name in ("body_mass", "body_ipos", "geom_friction", "geom_solref",
                                                            "dof_frictionloss", "dof_armature")}
                         if per_env_models else None)

@@ -35,6 +35,28 @@ N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
 
 
+def nominal_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray) -> dict:
+    """The model's own values of the fields :func:`apply_plant_params` sets."""
+    return {"body_mass": m.body_mass[base_body].copy(), "body_ipos": m.body_ipos[base_body].copy(),
+            "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
+            "dof_frictionloss": m.dof_frictionloss[leg_dofs].copy(), "dof_armature": m.dof_armature[leg_dofs].copy()}
+
+
+def apply_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray, nominal: dict, params: dict,
+                       k: int = 0) -> None:
+    """Write entry ``k`` of the plant parameters ``params`` (the keys of
+    :meth:`MujocoCpuBackend.apply_params`) into model ``m``, each relative to ``nominal``
+    (:func:`nominal_plant_params`); a missing key restores the nominal value."""
+    m.body_mass[base_body] = nominal["body_mass"] + (params["payload_kg"][k] if "payload_kg" in params else 0.0)
+    m.body_ipos[base_body] = nominal["body_ipos"] + (params["com_offset_m"][k] if "com_offset_m" in params else 0.0)
+    m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nominal["geom_friction"]
+    m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nominal["geom_solref"]
+    m.dof_frictionloss[leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
+                                    else nominal["dof_frictionloss"])
+    m.dof_armature[leg_dofs] = nominal["dof_armature"] + (params["armature_add"][k] if "armature_add" in params
+                                                          else 0.0)
+
+
 class MujocoCpuBackend(PhysicsBackend):
     """N BRUCE plants on the CPU.
 
@@ -70,11 +92,7 @@ class MujocoCpuBackend(PhysicsBackend):
         self.gyro_adr = m.sensor("imu_gyro").adr[0]
         self.quat_adr = m.sensor("imu_quat").adr[0]
         self.leg_dofs = self.vadr[:N_LEG]
-        self._nominal = {"body_mass": m.body_mass[self.base_body].copy(),
-                         "body_ipos": m.body_ipos[self.base_body].copy(),
-                         "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
-                         "dof_frictionloss": m.dof_frictionloss[self.leg_dofs].copy(),
-                         "dof_armature": m.dof_armature[self.leg_dofs].copy()}
+        self._nominal = nominal_plant_params(m, self.base_body, self.leg_dofs)
         self._qpos = [d.qpos for d in self.datas]
         self._qvel = [d.qvel for d in self.datas]
         self._tau = np.zeros((self.num_envs, N_JOINTS))
@@ -105,21 +123,10 @@ class MujocoCpuBackend(PhysicsBackend):
         ``joint_friction_nm`` (k,) or absent, ``armature_add`` (k,). Values replace, they do not
         accumulate: each is applied to the nominal model.
         """
-        nom = self._nominal
         for k, i in enumerate(np.asarray(env_ids, dtype=int)):
-            m = self.models[i]
-            if m is self.base_model:
+            if self.models[i] is self.base_model:
                 raise RuntimeError("apply_params needs per_env_models=True (each env its own MjModel)")
-            m.body_mass[self.base_body] = nom["body_mass"] + (params["payload_kg"][k]
-                                                               if "payload_kg" in params else 0.0)
-            m.body_ipos[self.base_body] = nom["body_ipos"] + (params["com_offset_m"][k]
-                                                               if "com_offset_m" in params else 0.0)
-            m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nom["geom_friction"]
-            m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nom["geom_solref"]
-            m.dof_frictionloss[self.leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
-                                                 else nom["dof_frictionloss"])
-            m.dof_armature[self.leg_dofs] = nom["dof_armature"] + (params["armature_add"][k]
-                                                                   if "armature_add" in params else 0.0)
+            apply_plant_params(self.models[i], self.base_body, self.leg_dofs, self._nominal, params, k)
 
     # --- reset ---------------------------------------------------------------------------------
     def reset_envs(self, env_ids, joint_pos, base_quat) -> np.ndarray:
