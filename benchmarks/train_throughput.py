@@ -37,7 +37,8 @@ def measure(num_envs: int, steps: int, threads: int, seed: int = 0, backend: str
     """Time ``steps`` policy steps of ``num_envs`` envs after warm-up steps (two: a CUDA graph is
     recorded on the second)."""
     env = BruceEnv(EnvConfig(num_envs=num_envs, physics_threads=threads, seed=seed, backend=backend,
-                             physics_device=device, cuda_graph=cuda_graph, integration_dt=integration_dt))
+                             physics_device=device, cuda_graph=cuda_graph,
+                             physics_step_ms=int(round(integration_dt * 1000))))
     rng = np.random.default_rng(seed)
     try:
         env.reset()

@@ -15,7 +15,8 @@ Stages, in order, under the run folder:
 continues from the shards on disk (episode seeds follow the episode index, so a resumed collection
 draws the episodes an uninterrupted one would have) and a training from its last checkpoint (saved
 every ``save_every`` steps). ``config.json`` holds the run's settings; a rerun with other settings is
-refused. Every label counts as a sample spent (``samples`` in progress.json).
+refused, except more DAgger rounds (the rerun continues with them), another evaluation or another
+number of collection processes. Every label counts as a sample spent (``samples`` in progress.json).
 """
 
 from __future__ import annotations
@@ -35,14 +36,18 @@ from rl_bridge.distill.teacher import TeacherConfig
 from rl_bridge.env.config import RandomizationConfig, check_range_pair, fixed_randomization
 
 TEACHERS = ("mpc",)
+#: settings a rerun may change: more DAgger rounds continue a finished run; the evaluation and the
+#: number of collection processes do not change the data
+EXTENDABLE = ("dagger_rounds", "eval_s", "eval_speeds", "workers")
 #: steps cut from the end of a teacher-only episode that fell: a falling teacher demonstrates nothing
 FALL_TRIM_STEPS = 20
 
 
 def scaled_randomization(scale: float) -> RandomizationConfig:
     """Table II with every range shrunk about its neutral value by ``scale`` (1: the paper's; the
-    observation noise keeps its full level). At 1 the MPC teacher falls in most 5 s episodes (6 of 8
-    within 2.6 s, measured), at 0.5 it walks through 8 of 10 with the disturbances on."""
+    observation noise keeps its full level). Measured with the teacher's plant knowledge: at 1, 7 of
+    8 five-second episodes fell within 2.7 s (disturbances off); at 0.5, 8 of 10 ran their 5 s with
+    the disturbances on."""
     full, neutral = RandomizationConfig(), fixed_randomization()
     ranges = {}
     for f in dataclasses.fields(RandomizationConfig):
@@ -260,12 +265,12 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
     cfg_path, prog_path = out / "config.json", out / "progress.json"
     if cfg_path.exists():
         old = json.loads(cfg_path.read_text())
-        if old != cfg.to_json():
-            changed = sorted(k for k in set(old) | set(cfg.to_json()) if old.get(k) != cfg.to_json().get(k))
-            raise ValueError(f"{out} holds a run with other settings ({', '.join(changed)}); "
+        changed = sorted(k for k in set(old) | set(cfg.to_json()) if old.get(k) != cfg.to_json().get(k))
+        refused = [k for k in changed if k not in EXTENDABLE or (k == "dagger_rounds" and cfg.dagger_rounds < old[k])]
+        if refused:
+            raise ValueError(f"{out} holds a run with other settings ({', '.join(refused)}); "
                              "use another folder or --overwrite")
-    else:
-        write_json(cfg_path, cfg.to_json())
+    write_json(cfg_path, cfg.to_json())
     progress = json.loads(prog_path.read_text()) if prog_path.exists() else {"done": [], "samples": {}, "wall_s": {}}
 
     def stage(name, fn):
@@ -314,7 +319,7 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
                 log(f"  {row['speed_cmd']:.2f} m/s: " + (f"fell at {row['fall_time_s']:.2f} s ({row['fall_reason']})"
                                                           if row["fell"] else
                                                           f"walked {row['seconds']:.0f} s, {row['mean_speed_mps']:.3f} m/s"))
-        stage("eval", ev)
+        stage(f"eval_{final.stem}", ev)
     progress["total_samples"] = int(sum(progress["samples"].values()))
     write_json(prog_path, progress)
     return progress

@@ -211,7 +211,7 @@ class EnvConfig:
     as a recorded CUDA graph. stepping: only ``'exact'`` (the bench's explicit PD every
     1 kHz step). physics_threads: threads stepping the envs of ``mujoco_cpu`` (MuJoCo releases the GIL
     in mj_step; results do not depend on it; for ``mujoco_batch`` the batch's C threads).
-    integration_dt: MuJoCo's step; 0.001 s is the bench, 0.002 s (``mujoco_batch`` only) a coarse option
+    physics_step_ms: MuJoCo's step in ms; 1 is the bench, 2 (``mujoco_batch`` only) a coarse option
     that evaluates the PD every 2 ms (see :mod:`rl_bridge.env.batched_mjbatch`). episode_s: time limit
     (24 s: 2400 policy steps); an episode that reaches it is flagged as a time-out (bootstrapped),
     one that ends by the bench's fall rule is not.
@@ -231,7 +231,7 @@ class EnvConfig:
     cuda_graph: bool = False
     stepping: str = "exact"
     physics_threads: int = 1
-    integration_dt: float = 0.001
+    physics_step_ms: int = 1
     seed: int = 0
     randomize: bool = True
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
@@ -269,16 +269,22 @@ class EnvConfig:
         if isinstance(self.physics_threads, bool) or not isinstance(self.physics_threads, int) \
                 or not 1 <= self.physics_threads <= 256:
             raise ValueError(f"EnvConfig.physics_threads must be an integer in [1, 256], got {self.physics_threads!r}")
-        if not any(abs(self.integration_dt - v) < 1e-12 for v in (0.001, 0.002)):
-            raise ValueError(f"EnvConfig.integration_dt={self.integration_dt!r} must be 0.001 (the bench) or 0.002 s")
-        if self.integration_dt > 0.0015 and self.backend != "mujoco_batch":
-            raise ValueError("EnvConfig.integration_dt=0.002 is implemented by backend='mujoco_batch' only")
+        if isinstance(self.physics_step_ms, bool) or self.physics_step_ms not in (1, 2):
+            raise ValueError(f"EnvConfig.physics_step_ms={self.physics_step_ms!r} must be an integer in [1, 2] "
+                             f"(1: the bench; 2 with backend='mujoco_batch')")
+        if self.physics_step_ms == 2 and self.backend != "mujoco_batch":
+            raise ValueError("EnvConfig.physics_step_ms=2 is implemented by backend='mujoco_batch' only")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"EnvConfig.seed must be an integer >= 0, got {self.seed!r}")
         for name, cls in (("randomization", RandomizationConfig), ("disturbances", DisturbanceConfig),
                           ("commands", CommandConfig), ("rewards", RewardConfig)):
             if not isinstance(getattr(self, name), cls):
                 raise ValueError(f"EnvConfig.{name} must be a {cls.__name__}")
+
+    @property
+    def integration_dt(self) -> float:
+        """MuJoCo's step (s): 0.001, or 0.002 with ``physics_step_ms=2``."""
+        return 0.001 * self.physics_step_ms
 
     @property
     def policy_dt(self) -> float:

@@ -113,6 +113,11 @@ def test_tiny_run_resumes_after_an_interruption(tmp_path):
     assert all(line.endswith(": done") for line in again)
     with pytest.raises(ValueError, match="other settings"):
         pipeline.run(DistillConfig(**{**TINY, "bc_steps": 13}), out, log=lambda line: None)
+    # one more DAgger round continues the finished run
+    more = pipeline.run(DistillConfig(**{**TINY, "dagger_rounds": 2}), out, log=lambda line: None)
+    assert more["done"] == whole["done"] + ["data_dagger_2", "dagger_2"] and more["final"] == "dagger_2.pt"
+    with pytest.raises(ValueError, match="dagger_rounds"):
+        pipeline.run(cfg, out, log=lambda line: None)
     # the student loads as a bench policy
     from rl_bridge.policies import load_policy
 

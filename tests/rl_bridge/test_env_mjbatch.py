@@ -73,8 +73,8 @@ def test_coarse_integration_keeps_the_policy_step_and_the_impulse():
     cfg = dict(num_envs=2, randomize=False, randomization=fixed_randomization(), disturbances=no_disturbances(),
                backend="mujoco_batch", seed=0)
     with pytest.raises(ValueError, match="mujoco_batch"):
-        EnvConfig(num_envs=2, integration_dt=0.002)
-    fine, coarse = BruceEnv(EnvConfig(**cfg)), BruceEnv(EnvConfig(**cfg, integration_dt=0.002))
+        EnvConfig(num_envs=2, physics_step_ms=2)
+    fine, coarse = BruceEnv(EnvConfig(**cfg)), BruceEnv(EnvConfig(**cfg, physics_step_ms=2))
     assert coarse.policy_dt == fine.policy_dt == 0.01
     assert coarse.backend.substeps == 5 and coarse.backend.base_model.opt.timestep == 0.002
     for env in (fine, coarse):
