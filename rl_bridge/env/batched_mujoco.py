@@ -19,6 +19,7 @@ bench applies Kd explicitly through motor torques.
 from __future__ import annotations
 
 import copy
+import time
 
 import mujoco
 import numpy as np
@@ -32,6 +33,28 @@ from rl_bridge.env.backend import BatchState, PhysicsBackend
 
 N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
+
+
+def nominal_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray) -> dict:
+    """The model's own values of the fields :func:`apply_plant_params` sets."""
+    return {"body_mass": m.body_mass[base_body].copy(), "body_ipos": m.body_ipos[base_body].copy(),
+            "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
+            "dof_frictionloss": m.dof_frictionloss[leg_dofs].copy(), "dof_armature": m.dof_armature[leg_dofs].copy()}
+
+
+def apply_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray, nominal: dict, params: dict,
+                       k: int = 0) -> None:
+    """Write entry ``k`` of the plant parameters ``params`` (the keys of
+    :meth:`MujocoCpuBackend.apply_params`) into model ``m``, each relative to ``nominal``
+    (:func:`nominal_plant_params`); a missing key restores the nominal value."""
+    m.body_mass[base_body] = nominal["body_mass"] + (params["payload_kg"][k] if "payload_kg" in params else 0.0)
+    m.body_ipos[base_body] = nominal["body_ipos"] + (params["com_offset_m"][k] if "com_offset_m" in params else 0.0)
+    m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nominal["geom_friction"]
+    m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nominal["geom_solref"]
+    m.dof_frictionloss[leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
+                                    else nominal["dof_frictionloss"])
+    m.dof_armature[leg_dofs] = nominal["dof_armature"] + (params["armature_add"][k] if "armature_add" in params
+                                                          else 0.0)
 
 
 class MujocoCpuBackend(PhysicsBackend):
@@ -69,11 +92,7 @@ class MujocoCpuBackend(PhysicsBackend):
         self.gyro_adr = m.sensor("imu_gyro").adr[0]
         self.quat_adr = m.sensor("imu_quat").adr[0]
         self.leg_dofs = self.vadr[:N_LEG]
-        self._nominal = {"body_mass": m.body_mass[self.base_body].copy(),
-                         "body_ipos": m.body_ipos[self.base_body].copy(),
-                         "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
-                         "dof_frictionloss": m.dof_frictionloss[self.leg_dofs].copy(),
-                         "dof_armature": m.dof_armature[self.leg_dofs].copy()}
+        self._nominal = nominal_plant_params(m, self.base_body, self.leg_dofs)
         self._qpos = [d.qpos for d in self.datas]
         self._qvel = [d.qvel for d in self.datas]
         self._tau = np.zeros((self.num_envs, N_JOINTS))
@@ -88,6 +107,8 @@ class MujocoCpuBackend(PhysicsBackend):
             bounds = np.linspace(0, self.num_envs, self.num_threads + 1).astype(int)
             self._chunks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
             self._pool = ThreadPoolExecutor(self.num_threads)
+        #: seconds spent in the mj_step loops (mean over threads) and in the rest of step(), when a dict
+        self.profile: dict | None = None
 
     def close(self) -> None:
         if self._pool is not None:
@@ -102,21 +123,10 @@ class MujocoCpuBackend(PhysicsBackend):
         ``joint_friction_nm`` (k,) or absent, ``armature_add`` (k,). Values replace, they do not
         accumulate: each is applied to the nominal model.
         """
-        nom = self._nominal
         for k, i in enumerate(np.asarray(env_ids, dtype=int)):
-            m = self.models[i]
-            if m is self.base_model:
+            if self.models[i] is self.base_model:
                 raise RuntimeError("apply_params needs per_env_models=True (each env its own MjModel)")
-            m.body_mass[self.base_body] = nom["body_mass"] + (params["payload_kg"][k]
-                                                               if "payload_kg" in params else 0.0)
-            m.body_ipos[self.base_body] = nom["body_ipos"] + (params["com_offset_m"][k]
-                                                               if "com_offset_m" in params else 0.0)
-            m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nom["geom_friction"]
-            m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nom["geom_solref"]
-            m.dof_frictionloss[self.leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
-                                                 else nom["dof_frictionloss"])
-            m.dof_armature[self.leg_dofs] = nom["dof_armature"] + (params["armature_add"][k]
-                                                                   if "armature_add" in params else 0.0)
+            apply_plant_params(self.models[i], self.base_body, self.leg_dofs, self._nominal, params, k)
 
     # --- reset ---------------------------------------------------------------------------------
     def reset_envs(self, env_ids, joint_pos, base_quat) -> np.ndarray:
@@ -145,17 +155,24 @@ class MujocoCpuBackend(PhysicsBackend):
         args = (np.asarray(target_prev, dtype=float), np.asarray(target, dtype=float),
                 np.asarray(delay_steps)[:, None], np.asarray(kp, dtype=float), np.asarray(kd, dtype=float),
                 np.asarray(strength, dtype=float)[:, None], np.asarray(push_force, dtype=float), int(push_steps))
+        start = time.perf_counter()
         if self._pool is None:
-            energy[:] = self._policy_step_chunk(self._chunks[0], *args)
+            energy[:], physics_s = self._policy_step_chunk(self._chunks[0], *args)
         else:
             futures = [(c, self._pool.submit(self._policy_step_chunk, c, *args)) for c in self._chunks]
+            physics_s = 0.0
             for c, f in futures:
-                energy[c] = f.result()
+                energy[c], t = f.result()
+                physics_s += t / len(futures)
+        if self.profile is not None:
+            self.profile["physics_s"] = self.profile.get("physics_s", 0.0) + physics_s
+            self.profile["pd_s"] = self.profile.get("pd_s", 0.0) + time.perf_counter() - start - physics_s
         return energy
 
     def _policy_step_chunk(self, chunk: slice, target_prev, target, delay_steps, kp, kd, strength, push_force,
-                           push_steps) -> np.ndarray:
-        """All physics steps of one policy step for the envs in ``chunk`` (a thread's share)."""
+                           push_steps) -> tuple[np.ndarray, float]:
+        """All physics steps of one policy step for the envs in ``chunk`` (a thread's share); returns
+        the energy and the seconds spent in the ``mj_step`` loops."""
         models, datas = self.models[chunk], self.datas[chunk]
         qpos_views, qvel_views = self._qpos[chunk], self._qvel[chunk]
         target_prev, target, delay_steps = target_prev[chunk], target[chunk], delay_steps[chunk]
@@ -165,6 +182,7 @@ class MujocoCpuBackend(PhysicsBackend):
         energy = np.zeros(k)
         pushed = np.flatnonzero(np.any(push_force != 0.0, axis=1))
         tau = np.empty((k, N_JOINTS))
+        physics_s = 0.0
         for s in range(self.decimation):
             qpos = np.stack(qpos_views)
             qvel = np.stack(qvel_views)
@@ -179,13 +197,15 @@ class MujocoCpuBackend(PhysicsBackend):
             elif s == push_steps:
                 for i in pushed:
                     datas[i].xfrc_applied[self.base_body, :3] = 0.0
+            t0 = time.perf_counter()
             for m, d, c in zip(models, datas, ctrl):
                 d.ctrl[:] = c
                 mujoco.mj_step(m, d)
+            physics_s += time.perf_counter() - t0
         for i in pushed:
             datas[i].xfrc_applied[self.base_body, :3] = 0.0
         self._tau[chunk] = tau
-        return energy
+        return energy, physics_s
 
     def read(self) -> BatchState:
         n = self.num_envs
