@@ -258,6 +258,10 @@ def build_parser() -> argparse.ArgumentParser:
     from rl_bridge.runners.curves import add_curves_command
 
     add_curves_command(sub)
+
+    from eco_mpc.gait_cli import add_gait_commands
+
+    add_gait_commands(sub)
     return parser
 
 
