@@ -42,6 +42,9 @@ def add_gait_commands(sub) -> None:
     o.add_argument("--init", default=None, help="start from this gait file, or 'library' for the stored gait "
                                                 "nearest in speed (default: a kinematic guess)")
     o.add_argument("--max-iter", type=int, default=600, help="IPOPT iterations per stage")
+    o.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="a gait setting (planners.gait.GaitSettings), e.g. single_time=0.16,0.26 or "
+                        "clearance=0.02; repeatable")
     o.add_argument("--overwrite", action="store_true", help="replace an existing gait file")
     o.set_defaults(func=cmd_optimize)
     s = gsub.add_parser("show", help="plot a gait file and print its metrics and check")
@@ -52,6 +55,46 @@ def add_gait_commands(sub) -> None:
     lst = gsub.add_parser("list", help="the gaits of a library folder")
     lst.add_argument("path", nargs="?", default=None, metavar="DIR", help="default: the package's library")
     lst.set_defaults(func=cmd_list)
+
+
+def settings_overrides(items: list[str]) -> dict:
+    """``--set FIELD=VALUE`` items as GaitSettings keywords (values read as YAML; lists become tuples)."""
+    import dataclasses
+
+    import yaml
+
+    from planners.gait import GaitSettings
+
+    flags = {"speed": "--speed", "n_single": "--nodes", "n_double": "--nodes", "max_iter": "--max-iter"}
+    fields = {f.name for f in dataclasses.fields(GaitSettings)} - set(flags)
+    out = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            raise ConfigError(f"--set {item!r}: expected FIELD=VALUE")
+        if key in flags:
+            raise ConfigError(f"--set {key}: use {flags[key]}")
+        if key not in fields:
+            raise ConfigError(f"--set {key}: not a gait setting; known: {', '.join(sorted(fields))}")
+        bare_list = "," in text and not text.lstrip().startswith(("[", "{"))
+        value = _numbers(yaml.safe_load(f"[{text}]" if bare_list else text))
+        out[key] = tuple(value) if isinstance(value, list) else value
+    return out
+
+
+def _numbers(value):
+    """YAML 1.1 reads 1e-6 as a string: such strings become floats (in lists and mappings too)."""
+    if isinstance(value, list):
+        return [_numbers(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _numbers(v) for k, v in value.items()}
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
 
 
 def _start_gait(spec: str, speed: float):
@@ -76,7 +119,8 @@ def cmd_optimize(args) -> int:
         raise ConfigError(f"{target} already exists; pass --overwrite to replace it")
     if args.max_iter < 1:
         raise ConfigError(f"--max-iter {args.max_iter} must be >= 1")
-    settings = GaitSettings(speed=args.speed, n_single=args.nodes[0], n_double=args.nodes[1], max_iter=args.max_iter)
+    settings = GaitSettings(speed=args.speed, n_single=args.nodes[0], n_double=args.nodes[1], max_iter=args.max_iter,
+                            **settings_overrides(args.set))
     settings.check()
     start = _start_gait(args.init, args.speed) if args.init else None
     guess = guess_from_gait(start, settings) if start is not None else None
@@ -94,7 +138,8 @@ def cmd_optimize(args) -> int:
     prov = {"commit": git_commit(), "versions": package_versions(), "wall_time_s": elapsed,
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             "started_from": str(args.init) if args.init else "kinematic guess",
-            "command": "eco-mpc gait optimize " + " ".join(sys.argv[3:]) if len(sys.argv) > 3 else None}
+            "command": (f"eco-mpc gait optimize --speed {args.speed:g} --nodes {args.nodes[0]},{args.nodes[1]} "
+                        f"--max-iter {args.max_iter}" + (f" --init {args.init}" if args.init else ""))}
     try:
         import casadi
 

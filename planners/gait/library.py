@@ -330,8 +330,8 @@ class GaitReference:
     """The stored step repeated, every other step mirrored, each moved forward by the step length.
 
     :meth:`sample` gives base, joint, CoM and foot references at any times (cubic Hermite between the
-    nodes for positions, with the nodes' rates; linear for torques and forces; contact flags of the
-    interval's starting node), e.g. at 1 kHz for a walker.
+    nodes for positions, with the nodes' rates; linear for torques and forces; a point is in contact
+    over an interval when it is at both of its nodes), e.g. at 1 kHz for a walker.
     """
 
     def __init__(self, gait: Gait):
@@ -365,7 +365,11 @@ class GaitReference:
         s = ((tau_t - t0) / (t1 - t0))[:, None]
         tau = (1 - s) * nd["tau"][k] + s * nd["tau"][k + 1]
         forces = ((1 - s) * nd["forces"][k].reshape(-1, 12) + s * nd["forces"][k + 1].reshape(-1, 12)).reshape(-1, 4, 3)
-        contact = nd["contact"][k].copy()
+        # a point is in contact over an interval when it is at both ends (so a lifting or landing foot is
+        # not); where that leaves no point down (no double support), the starting node's flags
+        contact = nd["contact"][k] & nd["contact"][k + 1]
+        none = ~contact.any(axis=1)
+        contact[none] = nd["contact"][k[none]]
         shift = step * g.step_length
         odd = step % 2 == 1
         m = coordinate_matrix()

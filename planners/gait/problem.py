@@ -102,6 +102,9 @@ class GaitSettings:
     initial_base_height: float = 0.41
     initial_swing_height: float = 0.03
 
+    def __post_init__(self):
+        self.weights = {**DEFAULT_WEIGHTS, **(self.weights or {})}
+
     def check(self) -> None:
         def need(ok, text):
             if not ok:
@@ -138,10 +141,7 @@ class GaitSettings:
         unknown = set(d) - names
         if unknown:
             raise GaitSettingsError(f"unknown gait settings {sorted(unknown)}")
-        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
-        if "weights" in kw:
-            kw["weights"] = {**DEFAULT_WEIGHTS, **kw["weights"]}
-        return cls(**kw)
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
 
 def smooth_abs(p, eps: float):
@@ -442,11 +442,12 @@ class GaitProblem:
     def stages(self, from_scratch: bool) -> list[tuple[str, tuple[float, float, float]]]:
         """The homotopy IPOPT runs: (name, (eps W, energy weight, torque-squared weight)). From a
         kinematic guess: a torque-squared gait first (a well-conditioned problem that makes the guess
-        dynamically feasible), then the energy with a wide smoothing, then the settings' smoothing."""
-        final = ("energy", (self.settings.smooth_abs, 1.0, 0.0))
+        dynamically feasible), then the energy with a wide smoothing, then the settings' smoothing;
+        from a stored gait (a neighbouring speed) the last two."""
+        smooth, final = ("energy_smooth", (0.05, 1.0, 0.0)), ("energy", (self.settings.smooth_abs, 1.0, 0.0))
         if not from_scratch:
-            return [final]
-        return [("torque", (1.0, 0.0, TORQUE_HOMOTOPY_WEIGHT)), ("energy_smooth", (0.05, 1.0, 0.0)), final]
+            return [smooth, final]
+        return [("torque", (1.0, 0.0, TORQUE_HOMOTOPY_WEIGHT)), smooth, final]
 
     # -- solve ---------------------------------------------------------------------------------
     def _solver(self, warm: bool):
