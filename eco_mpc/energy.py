@@ -18,9 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from models.actuation import joint_to_motor_torque, joint_to_motor_velocity
-from models.bruce_data import MOTOR_TORQUE_CONSTANT, N_LEG
+from models.bruce_data import GRAVITY, MOTOR_TORQUE_CONSTANT, N_LEG
 
-GRAVITY = 9.81
 MIN_TRANSPORT_SPEED = 0.02  # m/s: below it CoT and J/m are not reported
 
 

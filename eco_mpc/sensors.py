@@ -42,8 +42,9 @@ import numpy as np
 
 from eco_mpc.config import check_ranges
 from eco_mpc.state import GroundTruth, SensorReadout
+from models import bruce_data as bd
 
-GRAVITY = 9.81
+GRAVITY = bd.GRAVITY
 ENCODER_BITS = 14
 GEAR_RATIO = 9.0
 ENCODER_STEP_RAD = 2.0 * math.pi / (2**ENCODER_BITS * GEAR_RATIO)

@@ -1,7 +1,6 @@
 """Frame helpers shared by the MJCF and URDF writers: the foot points in the ankle frame.
 
-Rotation maths lives in :mod:`models.rotations`; ``quat_wxyz_to_matrix`` is re-exported here for
-the modules that still import it from this one.
+Rotation maths lives in :mod:`models.rotations`.
 """
 
 from __future__ import annotations
@@ -9,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 
 from models import bruce_data as bd
-from models.rotations import quat_wxyz_to_matrix, rpy_to_matrix
+from models.rotations import rpy_to_matrix
 
-__all__ = ["ankle_rotation_at_zero", "fmt", "foot_point_in_ankle_frame", "quat_wxyz_to_matrix"]
+__all__ = ["ankle_rotation_at_zero", "fmt", "foot_point_in_ankle_frame"]
 
 
 def ankle_rotation_at_zero(side: str) -> np.ndarray:

@@ -8,11 +8,9 @@ survival is the absence of a fall alone.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from eco_mpc.verdict import yaw_of
+from eco_mpc.verdict import PathMeter
 
 MIN_WALK_SPEED = 0.02  # m/s
 
@@ -21,7 +19,7 @@ class RecoveryMonitor:
     """Fed every ground truth after the push ends; :meth:`verdict` at the window's end."""
 
     def __init__(self, speed_cmd: float, window_end_s: float, judge_s: float = 1.5, min_steps: int = 2,
-                 speed_tolerance: float = 0.5):
+                 speed_tolerance: float = 0.5, dt: float = 0.001):
         self.speed_cmd = float(speed_cmd)
         self.judge_from = window_end_s - judge_s
         self.judge_s = judge_s
@@ -29,23 +27,21 @@ class RecoveryMonitor:
         self.tolerance = speed_tolerance
         self._foot_down = None
         self.touchdowns = 0
-        self._dist = 0.0
-        self._time = 0.0
+        self._path = PathMeter(dt)
 
-    def update(self, truth, dt: float = 0.001) -> None:
+    def update(self, truth) -> None:
         down = np.array([truth.contact[0:2].any(), truth.contact[2:4].any()])
         if truth.t >= self.judge_from:
             if self._foot_down is not None:
                 self.touchdowns += int(np.sum(down & ~self._foot_down))
-            yaw = yaw_of(truth.base_quat)
-            v = truth.base_lin_vel
-            self._dist += (math.cos(yaw) * v[0] + math.sin(yaw) * v[1]) * dt
-            self._time += dt
+            # the bench's own path meter: forward speed on the instantaneous heading
+            self._path.update(truth.base_quat, truth.base_lin_vel)
         self._foot_down = down
 
     @property
     def speed(self) -> float | None:
-        return self._dist / self._time if self._time > 0 else None
+        path = self._path
+        return path.forward_m / (path.steps * path.dt) if path.steps else None
 
     def verdict(self) -> tuple[bool, str | None]:
         """(walking again, why not)."""

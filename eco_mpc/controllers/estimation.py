@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from eco_mpc.config import check_ranges
+from models import bruce_data as bd
 from models.rotations import quat_wxyz_to_matrix
 
-GRAVITY = np.array([0.0, 0.0, -9.81])
-SIDES = ("l", "r")
+GRAVITY = np.array([0.0, 0.0, -bd.GRAVITY])
 
 
 @dataclass

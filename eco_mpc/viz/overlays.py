@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eco_mpc.viz.scene import _Y_TO_Z, pose_matrix
-from models.frames import quat_wxyz_to_matrix
+from models.rotations import quat_wxyz_to_matrix
 
 OVERLAY_PATH = "overlays"
 CONTACT_ARROWS = tuple(f"{OVERLAY_PATH}/contact_{name}" for name in ("toe_l", "heel_l", "toe_r", "heel_r"))

@@ -36,7 +36,7 @@ def pin_q(robot, sim, qpos):
 
 def velocity_map(robot, sim, qpos):
     """T with v_pin = T qvel_mujoco (MuJoCo's free joint: world linear, body angular)."""
-    from models.frames import quat_wxyz_to_matrix
+    from models.rotations import quat_wxyz_to_matrix
 
     t = np.zeros((robot.nv, sim.model.nv))
     t[:3, :3] = quat_wxyz_to_matrix(qpos[3:7]).T
