@@ -45,7 +45,7 @@ def read_contacts(model: mujoco.MjModel, data: mujoco.MjData, floor: int | Colle
     ncon = data.ncon
     if ncon:
         con = data.contact
-        frames = con.frame
+        frames = None
         f6 = np.empty(6)
         for i, (g1, g2) in enumerate(con.geom.tolist()):
             if g1 in floors:
@@ -62,13 +62,15 @@ def read_contacts(model: mujoco.MjModel, data: mujoco.MjData, floor: int | Colle
             if hits is None:
                 hits = [False] * N_POINTS
                 acc = [[0.0, 0.0, 0.0] for _ in range(N_POINTS)]
+                # every contact's frame as floats, in one call
+                frames = con.frame.tolist()
             mujoco.mj_contactForce(model, data, i, f6)
             # f6 is in the contact frame (rows of ``frame``: normal, tangent, tangent, in the world)
             # and acts on geom2, the normal pointing from geom1 to geom2
             a, b, c = f6.tolist()[:3]
             if other != g2:
                 a, b, c = -a, -b, -c
-            r = frames[i].tolist()
+            r = frames[i]
             row = acc[slot]
             row[0] += a * r[0] + b * r[3] + c * r[6]
             row[1] += a * r[1] + b * r[4] + c * r[7]

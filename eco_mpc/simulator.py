@@ -128,6 +128,9 @@ class Simulator:
         self.data = mujoco.MjData(self.model)
         self.actuators = ActuatorInterface(self.actuator_config, self.config.dt)
         self._qadr, self._vadr, self._act = mujoco_addresses(self.model)
+        # the joints' qpos / qvel blocks as slices where contiguous (views, not gathers, each tick)
+        self._q_sl, self._v_sl = _as_slice(self._qadr), _as_slice(self._vadr)
+        self._pushing = True  # the pelvis force was (maybe) non-zero on the last step
         self._base_body = self.model.body("base_link").id
         self._foot_geoms = np.array([self.model.geom(n).id for n in bd.CONTACT_POINTS])
         self._foot_slot = {int(g): k for k, g in enumerate(self._foot_geoms)}
@@ -180,6 +183,7 @@ class Simulator:
         self.data.qpos[2] = 0.0
         self.data.qpos[2] = self._ground_base_height()
         self.pushes = []
+        self._pushing = True
         mujoco.mj_forward(self.model, self.data)
         self.truth = self.ground_truth()
         return self.truth
@@ -215,15 +219,17 @@ class Simulator:
         """Advance one 1 kHz physics step under ``command``; returns (and keeps) the new ground truth."""
         d = self.data
         self.actuators.submit(command)
-        q = d.qpos[self._qadr]
-        qdot = d.qvel[self._vadr]
-        tau = self.actuators.torques(q, qdot)
+        tau = self.actuators.torques(d.qpos[self._q_sl], d.qvel[self._v_sl])
         d.ctrl[self._act] = tau
         if self.pushes:
             self._force6[:3] = self.push_force(float(d.time))
-        else:
+            d.xfrc_applied[self._base_body] = self._force6
+            self._pushing = True
+        elif self._pushing:
+            # zeroed once when the pushes end (or after a reset), not rewritten every step
             self._force6[:3] = 0.0
-        d.xfrc_applied[self._base_body] = self._force6
+            d.xfrc_applied[self._base_body] = self._force6
+            self._pushing = False
         mujoco.mj_step(self.model, d)
         self.truth = self.ground_truth()
         return self.truth
@@ -239,12 +245,20 @@ class Simulator:
     def ground_truth(self) -> GroundTruth:
         d, m = self.data, self.model
         contact, forces, non_foot, _ = read_contacts(m, d, self._floor, self._foot_slot)
-        # fancy indexing already copies
         base_q = d.qpos[0:7].copy()
         base_v = d.qvel[0:6].copy()
         return GroundTruth(
-            t=float(d.time), q=d.qpos[self._qadr], qdot=d.qvel[self._vadr],
+            t=float(d.time), q=d.qpos[self._q_sl].copy(), qdot=d.qvel[self._v_sl].copy(),
             base_pos=base_q[0:3], base_quat=base_q[3:7], base_lin_vel=base_v[0:3], base_ang_vel=base_v[3:6],
             contact=contact, contact_force=forces, tau=self.actuators.last_tau.copy(),
             non_foot_contact=non_foot,
         )
+
+
+def _as_slice(index: np.ndarray):
+    """``index`` as a slice when it is a contiguous ascending run (a view instead of a gather),
+    else the index array itself."""
+    lo = int(index[0])
+    if np.array_equal(index, np.arange(lo, lo + len(index))):
+        return slice(lo, lo + len(index))
+    return index

@@ -26,6 +26,7 @@ class PinocchioRobot:
         self.data = self.model.createData()
         self.order = JointOrder(JOINT_NAMES, pinocchio_joint_names(self.model))
         self.mass = float(sum(inertia.mass for inertia in self.model.inertias))
+        self.nq = self.model.nq
         self.nv = self.model.nv
         # index of each model-order joint in the pinocchio velocity vector
         self.v_index = np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in JOINT_NAMES])
@@ -40,14 +41,27 @@ class PinocchioRobot:
                       base_ang_vel_body=None, qdot_joints=None) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) in Pinocchio's conventions from bench-style arrays (joints in model order); the
         quaternion (w, x, y, z) is normalised."""
-        q = np.zeros(self.model.nq)
-        q[:3] = base_pos
-        w, x, y, z = base_quat_wxyz
-        quat = self.pin.Quaternion(float(w), float(x), float(y), float(z))
+        return self.configuration_at(self.unit_quaternion(base_quat_wxyz), base_pos, q_joints, base_lin_vel_world,
+                                     base_ang_vel_body, qdot_joints)
+
+    def unit_quaternion(self, base_quat_wxyz):
+        """The normalised ``pin.Quaternion`` of (w, x, y, z), as :meth:`configuration` takes it."""
+        # tolist() gives the same floats as float() of each entry, in one call
+        w, x, y, z = (base_quat_wxyz.tolist() if isinstance(base_quat_wxyz, np.ndarray)
+                      else (float(c) for c in base_quat_wxyz))
+        quat = self.pin.Quaternion(w, x, y, z)
         quat.normalize()
+        return quat
+
+    def configuration_at(self, quat, base_pos, q_joints, base_lin_vel_world=None, base_ang_vel_body=None,
+                         qdot_joints=None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`configuration` with the base orientation given as a unit ``pin.Quaternion``
+        (:meth:`unit_quaternion`), for a caller that also needs its rotation matrix."""
+        q = np.zeros(self.nq)
+        q[:3] = base_pos
         q[3:7] = quat.coeffs()
         q[self.q_index] = q_joints
-        v = np.zeros(self.model.nv)
+        v = np.zeros(self.nv)
         if base_lin_vel_world is not None:
             v[:3] = quat.conjugate() * np.asarray(base_lin_vel_world, dtype=float)
         if base_ang_vel_body is not None:

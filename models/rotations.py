@@ -12,6 +12,8 @@ The helpers call Pinocchio (each call 0.2-1 us from Python), which is cheaper th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -21,7 +23,8 @@ __all__ = ["jlog3", "log3", "log3_drift", "exp3", "matrix_to_quat_wxyz", "matrix
 
 
 def _quat(quat_wxyz) -> pin.Quaternion:
-    w, x, y, z = (float(c) for c in quat_wxyz)
+    # tolist() gives the same floats as float() of each entry, without a generator per call
+    w, x, y, z = quat_wxyz.tolist() if isinstance(quat_wxyz, np.ndarray) else (float(c) for c in quat_wxyz)
     q = pin.Quaternion(w, x, y, z)
     q.normalize()
     return q
@@ -87,8 +90,16 @@ def rot2(theta: float) -> np.ndarray:
 
 
 def yaw_of_matrix(rot) -> float:
-    """Yaw (rad, in (-pi, pi]) of R = Rz(yaw) Ry(pitch) Rx(roll): the heading of the x axis."""
-    return float(pin.rpy.matrixToRpy(rot)[2])
+    """Yaw (rad, in (-pi, pi]) of R = Rz(yaw) Ry(pitch) Rx(roll): the heading of the x axis,
+    atan2(R_10, R_00).
+
+    Written out in floats, it is bit for bit the yaw of ``pin.rpy.matrixToRpy`` (tested), without
+    its 2 us per call in the 1 kHz loop: that takes Eigen's Euler angles, whose first angle is
+    atan2(R_10, R_00) + pi when that is negative, and then moves it back by -pi.
+    """
+    r = rot if isinstance(rot, np.ndarray) else np.asarray(rot, dtype=float)
+    a = math.atan2(r[1, 0], r[0, 0])
+    return (a + math.pi) - math.pi if a < 0.0 else a
 
 
 def yaw_of_quat(quat_wxyz) -> float:

@@ -80,6 +80,7 @@ class WBCKinematics:
         self._mirror_flat = cols * self.nv + rows
         # the bytes of the (q, v) of the last update, for is_current()
         self._seen = None
+        self._contact_pos = None
         # does computeAllTerms fill the whole of M (Pinocchio 4) or its upper triangle only?
         probe = pin.randomConfiguration(self.model, -np.ones(self.nq), np.ones(self.nq))
         pin.computeAllTerms(self.model, data, probe, np.zeros(self.nv))
@@ -104,6 +105,7 @@ class WBCKinematics:
         self.q = q
         self.v = v
         self._seen = (q.tobytes(), v.tobytes())
+        self._contact_pos = None
         pin.computeAllTerms(model, data, q, v)
         if self._mirror_M:
             # M^T's strict lower triangle (M's upper one) into M^T's upper triangle
@@ -121,8 +123,11 @@ class WBCKinematics:
     @property
     def contact_pos(self) -> np.ndarray:
         """(n_points, 3) world positions of the contact points at the last update (a new array)."""
-        oMf = self.data.oMf
-        return np.array([oMf[fid].translation for fid in self.contact_frames])
+        if self._contact_pos is None:
+            # read from the frames once per update: the estimator and the touchdown test both ask
+            oMf = self.data.oMf
+            self._contact_pos = np.array([oMf[fid].translation for fid in self.contact_frames])
+        return self._contact_pos.copy()
 
     def is_current(self, q: np.ndarray, v: np.ndarray) -> bool:
         """True when the last :meth:`update` was at exactly this (q, v), so its terms still hold."""

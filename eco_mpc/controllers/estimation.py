@@ -40,7 +40,6 @@ import numpy as np
 
 from eco_mpc.config import check_ranges
 from models import bruce_data as bd
-from models.rotations import quat_wxyz_to_matrix
 
 GRAVITY = np.array([0.0, 0.0, -bd.GRAVITY])
 
@@ -123,7 +122,8 @@ class BaseKalmanFilter:
     def predict(self, acc_world: np.ndarray) -> None:
         """x <- F x + [dt^2/2, dt, 0] a;  P <- F P F^T + Q."""
         x = self.x
-        x[:] = self.F @ x + np.outer(self._b, acc_world)
+        # b a^T as the broadcast product (np.outer's own, without its Python-level wrapper)
+        x[:] = self.F @ x + self._b[:, None] * acc_world
         self.P = self.F @ self.P @ self.F.T + self.Q
 
     def correct(self, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
@@ -195,9 +195,11 @@ class BaseStateEstimator:
             self._truth = truth
             return self.robot.configuration(truth.base_pos, truth.base_quat, truth.q, truth.base_lin_vel,
                                             truth.base_ang_vel, truth.qdot)
-        acc_world = quat_wxyz_to_matrix(sensors.imu_quat) @ sensors.imu_acc + GRAVITY
+        # one unit quaternion for the rotation of the accelerometer and for the configuration
+        quat = self.robot.unit_quaternion(sensors.imu_quat)
+        acc_world = quat.toRotationMatrix() @ sensors.imu_acc + GRAVITY
         self.kf.predict(acc_world)
-        return self._configuration(sensors)
+        return self._configuration(sensors, quat)
 
     def correct(self, kin, v: np.ndarray, stance: dict) -> None:
         """The measurement update from the kinematics ``kin`` evaluated at the predicted (q, v):
@@ -221,11 +223,13 @@ class BaseStateEstimator:
                 flags[i], flags[i + 1] = z[i] <= low, z[i + 1] <= low
         return np.array(flags)
 
-    def _configuration(self, sensors):
+    def _configuration(self, sensors, quat=None):
         self.quat = np.asarray(sensors.imu_quat, dtype=float)
         self._v_world = self.kf.x[1].copy()
-        return self.robot.configuration(self.kf.x[0], sensors.imu_quat, sensors.q, self._v_world,
-                                        sensors.imu_gyro, sensors.qdot)
+        if quat is None:
+            quat = self.robot.unit_quaternion(sensors.imu_quat)
+        return self.robot.configuration_at(quat, self.kf.x[0], sensors.q, self._v_world, sensors.imu_gyro,
+                                           sensors.qdot)
 
     def estimate(self) -> dict:
         """What the controller believes (world frame): base position, velocity and orientation."""

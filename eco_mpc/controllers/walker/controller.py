@@ -37,6 +37,8 @@ from wbc.timing import TickTimer
 BALANCE, SHIFT, WALK = "balance", "shift", "walk"
 OBSERVER_LEAD_S = 0.04  # s, the contact observer's start before the touchdown window (4 time constants)
 _POINTS = {"l": slice(0, 2), "r": slice(2, 4)}
+#: the contact flags (models.CONTACT_POINTS order) of single stance on each foot
+_STANCE_CONTACT = {side: np.isin(np.arange(4), np.arange(4)[pts]) for side, pts in _POINTS.items()}
 
 
 def _other(side: str) -> str:
@@ -211,7 +213,8 @@ class MPCWalker:
         self._estimate(q, v, state)
         self.estimator.correct(self.wbc.kin, v, self._stance_feet())
         a = self.cfg.dcm_filter
-        if np.all(np.isfinite(self.dcm_meas)):
+        dx, dy = self.dcm_meas.tolist()
+        if math.isfinite(dx) and math.isfinite(dy):
             self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
         if self.mode == WALK:
             self.heading_ref += self.command[2] * (t - self._t_last)
@@ -364,17 +367,19 @@ class MPCWalker:
             self.swing_curve.update(t, self._swing_target(), self.t_step + self.plan.step_duration)
         pos, vel, acc = self.swing_curve.sample(t)
         w2 = self.omega ** 2
-        c_xy = self.com[:2]
-        contact = np.zeros(4, dtype=bool)
-        contact[_POINTS[self.stance]] = True
+        # plain floats for the few scalar products below (numpy scalars cost more than the math)
+        cx, cy = self.com[:2].tolist()
+        px, py = self.p_stance.tolist()
+        vx, vy = self.vcom[:2].tolist()
+        contact = _STANCE_CONTACT[self.stance].copy()
         yaw_swing = float(self.plan.headings[0])
         self._yaw_ref = 0.5 * (self.heading + yaw_swing)
         z = self.stance_z - bd.SOLE_DEPTH + cfg.com_height
         return WBCTargets(
             contact=contact,
-            com=np.array([c_xy[0], c_xy[1], z]),
-            com_vel=np.array([self.vcom[0], self.vcom[1], 0.0]),
-            com_acc=np.array([w2 * (c_xy[0] - self.p_stance[0]), w2 * (c_xy[1] - self.p_stance[1]), 0.0]),
+            com=np.array([cx, cy, z]),
+            com_vel=np.array([vx, vy, 0.0]),
+            com_acc=np.array([w2 * (cx - px), w2 * (cy - py), 0.0]),
             base_rot=self._base_rot(self._yaw_ref),
             base_ang_vel=np.array([0.0, 0.0, self.command[2]]),
             swing={self.swing: SwingTarget(pos, vel, acc, yaw_swing, 0.0)},
