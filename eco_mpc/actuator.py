@@ -17,6 +17,7 @@ end (:mod:`rl_bridge.env.batched_mujoco`) for a chunk of envs per physics step.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -167,9 +168,10 @@ def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *,
     if config.limit == "envelope":
         out[..., :bd.N_LEG] = saturate_motor_torque(legs, config.peak_nm)
     else:
-        np.clip(legs, -config.clamp_nm, config.clamp_nm, out=out[..., :bd.N_LEG])
+        # min(max(.)): np.clip's values without its Python wrappers
+        np.minimum(np.maximum(legs, -config.clamp_nm), config.clamp_nm, out=out[..., :bd.N_LEG])
     if not command_arms:
-        arm_pose = np.asarray(config.arm_pose, dtype=float)
+        arm_pose = _arm_pose(config.arm_pose)
         arms = config.arm_kp * (arm_pose - q[..., _ARMS]) - config.arm_kd * qdot[..., _ARMS]
     elif cmd is None:
         arms = 0.0
@@ -177,5 +179,18 @@ def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *,
         arms = cmd[..., _ARMS]
     else:
         raise ValueError(f"command_arms needs {N}-wide command arrays, got width {np.shape(cmd)[-1]}")
-    np.clip(arms, -config.arm_torque_limit, config.arm_torque_limit, out=out[..., _ARMS])
+    lim = config.arm_torque_limit
+    np.minimum(np.maximum(arms, -lim), lim, out=out[..., _ARMS])
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _pose_array(pose: tuple) -> np.ndarray:
+    arr = np.asarray(pose, dtype=float)
+    arr.flags.writeable = False
+    return arr
+
+
+def _arm_pose(pose) -> np.ndarray:
+    """The arm hold pose as an array, converted once per distinct tuple (it is read every tick)."""
+    return _pose_array(pose) if isinstance(pose, tuple) else np.asarray(pose, dtype=float)

@@ -112,6 +112,10 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
     window_truth = truth if window_step == 0 else None
     k_event = 0
     yaw_prev, yaw_total = yaw_of(truth.base_quat), 0.0
+    # the contact read-out feeds the fall rule (on its checking steps), the recorder, a privileged
+    # controller, on_step and the push triggers; with none of the last four it is read only on the
+    # fall rule's steps, at the window start and at the end (the other truths carry None there)
+    contacts_every_step = record or privileged or on_step is not None or bool(push_triggers)
     wall0 = time.perf_counter()
     for k in range(n_steps):
         while k_event < len(events) and events[k_event].t_s <= truth.t + 1e-9:
@@ -122,18 +126,19 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         command = controller.step(replace(sensors, truth=truth) if privileged else sensors, sensors.t)
         if est_err is not None and k % ESTIMATE_SAMPLE_STEPS == 0:
             est_err.add(estimate(), truth)
-        truth = sim.step(command)
+        step = k + 1
+        truth = sim.step(command, contacts_every_step or falls.due(step) or step == window_step or step == n_steps)
         sensors = sim.sense()
-        if (k + 1) % YAW_SAMPLE_STEPS == 0:
+        if step % YAW_SAMPLE_STEPS == 0:
             # the heading unwrapped every 10 ms (a turn of pi in 10 ms is far beyond any gait)
             yaw_now = yaw_of(truth.base_quat)
             yaw_total += wrap_angle(yaw_now - yaw_prev)
             yaw_prev = yaw_now
-        if k + 1 > window_step:
+        if step > window_step:
             # the meters read the true joint velocities, never the encoders
             meter.update(truth.tau, truth.qdot)
             path.update(truth.base_quat, truth.base_lin_vel)
-        if k + 1 == window_step:
+        if step == window_step:
             window_truth = truth
         if rec is not None:
             rec.add(truth, sim.push_force(truth.t - sim.dt))
@@ -143,7 +148,8 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
             for p in trigger(truth):
                 sim.add_push(p)
         # the base height counts from the floor under the base (a slope, a step)
-        reason = falls.update(k + 1, sim.above_floor(truth.base_pos), truth.base_quat, truth.non_foot_contact)
+        reason = (falls.update(step, sim.above_floor(truth.base_pos), truth.base_quat, truth.non_foot_contact)
+                  if falls.due(step) else None)
         if reason is not None and fall_reason is None:
             fall_reason, fall_time = reason, truth.t
             if stop_on_fall:

@@ -215,8 +215,11 @@ class Simulator:
         """Total push force (N, world) acting at time t."""
         return total_push_force(self.pushes, t)
 
-    def step(self, command: ActuatorCommand) -> GroundTruth:
-        """Advance one 1 kHz physics step under ``command``; returns (and keeps) the new ground truth."""
+    def step(self, command: ActuatorCommand, contacts: bool = True) -> GroundTruth:
+        """Advance one 1 kHz physics step under ``command``; returns (and keeps) the new ground truth.
+
+        ``contacts=False`` skips the contact read-out (its fields are None in that truth): for a loop
+        that reads the contacts only on some steps (the runner's fall rule checks every 10 ms)."""
         d = self.data
         self.actuators.submit(command)
         tau = self.actuators.torques(d.qpos[self._q_sl], d.qvel[self._v_sl])
@@ -231,7 +234,7 @@ class Simulator:
             d.xfrc_applied[self._base_body] = self._force6
             self._pushing = False
         mujoco.mj_step(self.model, d)
-        self.truth = self.ground_truth()
+        self.truth = self.ground_truth(contacts)
         return self.truth
 
     def sense(self) -> SensorReadout:
@@ -242,9 +245,14 @@ class Simulator:
         return self.sensors.read(self.truth, sd[self._gyro:self._gyro + 3], sd[self._acc:self._acc + 3],
                                  sd[self._quat:self._quat + 4])
 
-    def ground_truth(self) -> GroundTruth:
+    def ground_truth(self, contacts: bool = True) -> GroundTruth:
+        """The exact state now; ``contacts=False`` leaves contact, contact_force and
+        non_foot_contact None (no contact read-out)."""
         d, m = self.data, self.model
-        contact, forces, non_foot, _ = read_contacts(m, d, self._floor, self._foot_slot)
+        if contacts:
+            contact, forces, non_foot, _ = read_contacts(m, d, self._floor, self._foot_slot)
+        else:
+            contact = forces = non_foot = None
         base_q = d.qpos[0:7].copy()
         base_v = d.qvel[0:6].copy()
         return GroundTruth(

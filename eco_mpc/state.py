@@ -33,6 +33,10 @@ class GroundTruth:
         contact_force: (4, 3) force the floor exerts on each point, world frame (N).
         tau: torques the actuators applied on the previous step, shape (16,) (N m).
         non_foot_contact: True when any geom other than a toe/heel sphere touches the floor.
+
+    ``contact``, ``contact_force`` and ``non_foot_contact`` are None in a truth taken without the
+    contact read-out (``Simulator.step(command, contacts=False)``: the runner's steps on which
+    nothing reads them).
     """
 
     t: float
@@ -42,10 +46,10 @@ class GroundTruth:
     base_quat: np.ndarray
     base_lin_vel: np.ndarray
     base_ang_vel: np.ndarray
-    contact: np.ndarray
-    contact_force: np.ndarray
+    contact: np.ndarray | None
+    contact_force: np.ndarray | None
     tau: np.ndarray
-    non_foot_contact: bool = False
+    non_foot_contact: bool | None = False
 
 
 @dataclass(frozen=True)

@@ -57,7 +57,8 @@ def joint_to_motor_velocity(qdot_legs: np.ndarray) -> np.ndarray:
 
 def saturate_motor_torque(tau_legs: np.ndarray, peak: float = MOTOR_PEAK_TORQUE) -> np.ndarray:
     """Clip each motor's torque to +-peak and map back to the joints, as the real drives do."""
-    tau_m = np.clip(joint_to_motor_torque(tau_legs), -peak, peak)
+    # min(max(.)) is np.clip's own ufunc loop, without its Python wrappers (1 kHz on the bench)
+    tau_m = np.minimum(np.maximum(joint_to_motor_torque(tau_legs), -peak), peak)
     return tau_m @ MOTOR_MAP_INV_T.T
 
 
