@@ -176,7 +176,10 @@ class SensorModel:
         zi = z[2 * n:]
         gyro_m = gyro + self.gyro_bias + zi[0:3]
         acc_m = acc + self.acc_bias + zi[3:6]
-        quat_m = perturb_quat(quat, self.orientation_bias + zi[6:9]) if self._rotate else quat.copy()
+        quat_m = np.array(quat, dtype=float)
+        if self._rotate:
+            # perturb_quat in place on the copy: the body-frame rotation vector bias + noise
+            mujoco.mju_quatIntegrate(quat_m, self.orientation_bias + zi[6:9], 1.0)
         if self._imu_delay:
             self._imu_hist.append((gyro_m, acc_m, quat_m))
             gyro_m, acc_m, quat_m = self._imu_hist[0]

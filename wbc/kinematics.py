@@ -81,6 +81,8 @@ class WBCKinematics:
         # the bytes of the (q, v) of the last update, for is_current()
         self._seen = None
         self._contact_pos = None
+        #: number of update() calls so far (a reader of the data can tell which update it sees)
+        self.updates = 0
         # does computeAllTerms fill the whole of M (Pinocchio 4) or its upper triangle only?
         probe = pin.randomConfiguration(self.model, -np.ones(self.nq), np.ones(self.nq))
         pin.computeAllTerms(self.model, data, probe, np.zeros(self.nv))
@@ -106,6 +108,7 @@ class WBCKinematics:
         self.v = v
         self._seen = (q.tobytes(), v.tobytes())
         self._contact_pos = None
+        self.updates += 1
         pin.computeAllTerms(model, data, q, v)
         if self._mirror_M:
             # M^T's strict lower triangle (M's upper one) into M^T's upper triangle

@@ -260,6 +260,8 @@ class MomentumObserver:
         self.dt = dt
         self.r = np.zeros(robot.nv)
         self._p0 = None
+        # S^T tau: the measured joint torques in their velocity rows, zero on the base rows
+        self._drive = np.zeros(robot.nv)
 
     def reset(self) -> None:
         self._p0 = None
@@ -273,7 +275,7 @@ class MomentumObserver:
             self._p0, self._integral = p.copy(), np.zeros_like(p)
             return self.r
         C = self.pin.computeCoriolisMatrix(self.model, self.data, q, v)
-        drive = np.zeros_like(p)
+        drive = self._drive
         drive[self.v_index] = tau_joints
         # C^T v - g = C^T v + C v - h
         self._integral += (drive + C.T @ v + C @ v - h + self.r) * self.dt

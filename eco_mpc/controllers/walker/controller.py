@@ -152,17 +152,38 @@ class MPCWalker:
         """
         kin = self.wbc.kin
         kin.update(q, v)
-        oMf = kin.data.oMf
         self.com = kin.com.copy()
         self.vcom = kin.vcom.copy()
-        self.ankle = {s: oMf[self._ankle[s]].translation.copy() for s in "lr"}
-        self.foot_yaw = {}
-        for s in "lr":
-            r = oMf[self._sole[s]].rotation
-            self.foot_yaw[s] = yaw_of_matrix(r)
+        # the ankles and foot yaws are read at step changes only: taken from this update on first use
+        self._ankle_now = self._foot_yaw_now = None
+        self._frames_update = kin.updates
         self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
         if not self.privileged and self._observing(sensors.t):
             self.observer.update(q, v, kin.M, kin.h, sensors.tau)
+
+    @property
+    def ankle(self) -> dict:
+        """{'l', 'r'}: ankle frame positions (world, m) at this tick's kinematics update."""
+        if self._ankle_now is None:
+            oMf = self._tick_frames()
+            self._ankle_now = {s: oMf[self._ankle[s]].translation.copy() for s in "lr"}
+        return self._ankle_now
+
+    @property
+    def foot_yaw(self) -> dict:
+        """{'l', 'r'}: sole frame yaws (rad) at this tick's kinematics update."""
+        if self._foot_yaw_now is None:
+            oMf = self._tick_frames()
+            self._foot_yaw_now = {s: yaw_of_matrix(oMf[self._sole[s]].rotation) for s in "lr"}
+        return self._foot_yaw_now
+
+    def _tick_frames(self):
+        """The frame placements of this tick's update (the one _estimate made)."""
+        kin = self.wbc.kin
+        if kin.updates != self._frames_update:
+            raise RuntimeError("the walker's kinematics were updated after its estimate: ankle and foot yaw "
+                               "would be read at another state")
+        return kin.data.oMf
 
     # ---- one tick ---------------------------------------------------------------------------
     def estimated_state(self) -> dict:
