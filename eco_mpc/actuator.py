@@ -17,7 +17,6 @@ end (:mod:`rl_bridge.env.batched_mujoco`) for a chunk of envs per physics step.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -29,6 +28,7 @@ from models.actuation import saturate_motor_torque
 
 N = bd.N_JOINTS
 _ARMS = slice(bd.N_LEG, N)
+_sum = np.add.reduce  # ndarray.sum without its Python-level wrapper
 
 
 @dataclass
@@ -58,7 +58,7 @@ class ActuatorCommand:
                 raise ValueError(f"ActuatorCommand.{name}: expected shape ({N},), got {arr.shape}")
             # one reduction per field (this runs every 1 kHz tick): a sum is finite only when every
             # term is (an overflow of huge values to inf is refused too)
-            if not math.isfinite(arr.sum()):
+            if not math.isfinite(_sum(arr)):
                 raise ValueError(f"ActuatorCommand.{name}: non-finite values {arr}")
             setattr(self, name, arr)
         return self
@@ -184,13 +184,16 @@ def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *,
     return out
 
 
-@functools.lru_cache(maxsize=16)
-def _pose_array(pose: tuple) -> np.ndarray:
-    arr = np.asarray(pose, dtype=float)
-    arr.flags.writeable = False
-    return arr
+_last_arm_pose: list = [None, None]  # [the pose tuple last converted, its array]
 
 
 def _arm_pose(pose) -> np.ndarray:
-    """The arm hold pose as an array, converted once per distinct tuple (it is read every tick)."""
-    return _pose_array(pose) if isinstance(pose, tuple) else np.asarray(pose, dtype=float)
+    """The arm hold pose as an array, converted once for the tuple a config keeps (read every tick)."""
+    if pose is _last_arm_pose[0]:
+        return _last_arm_pose[1]
+    arr = np.asarray(pose, dtype=float)
+    if isinstance(pose, tuple):
+        # a tuple cannot change in place: its array is kept (read-only) for the next call
+        arr.flags.writeable = False
+        _last_arm_pose[:] = [pose, arr]
+    return arr

@@ -127,7 +127,8 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
         if est_err is not None and k % ESTIMATE_SAMPLE_STEPS == 0:
             est_err.add(estimate(), truth)
         step = k + 1
-        truth = sim.step(command, contacts_every_step or falls.due(step) or step == window_step or step == n_steps)
+        check_fall = falls.due(step)
+        truth = sim.step(command, contacts_every_step or check_fall or step == window_step or step == n_steps)
         sensors = sim.sense()
         if step % YAW_SAMPLE_STEPS == 0:
             # the heading unwrapped every 10 ms (a turn of pi in 10 ms is far beyond any gait)
@@ -149,7 +150,7 @@ def run_controller(controller, duration_s: float, seed: int = 0, pose: str | np.
                 sim.add_push(p)
         # the base height counts from the floor under the base (a slope, a step)
         reason = (falls.update(step, sim.above_floor(truth.base_pos), truth.base_quat, truth.non_foot_contact)
-                  if falls.due(step) else None)
+                  if check_fall else None)
         if reason is not None and fall_reason is None:
             fall_reason, fall_time = reason, truth.t
             if stop_on_fall:

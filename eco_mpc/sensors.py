@@ -155,7 +155,8 @@ class SensorModel:
         z = self._noise()
         # encoders: quantize, differentiate, filter, add the extra noise, delay
         if cfg.datasheet:
-            q = np.round(truth.q / ENCODER_STEP_RAD) * ENCODER_STEP_RAD
+            # np.rint is what np.round does at 0 decimals, without its dispatch
+            q = np.rint(truth.q / ENCODER_STEP_RAD) * ENCODER_STEP_RAD
             qdot = truth.qdot.copy() if self._q_prev is None else (q - self._q_prev) / self.dt
             self._q_prev = q
         else:

@@ -248,7 +248,7 @@ class DCMStepPlanner:
         p0 = np.array(stance_xy, dtype=float).reshape(-1)
         if xi.shape != (2,) or p0.shape != (2,):
             raise ValueError(f"dcm_xy and stance_xy must be xy pairs, got shapes {xi.shape}, {p0.shape}")
-        cmd = tuple(float(v) for v in command)
+        cmd = tuple(map(float, command))
         if len(cmd) != 3:
             raise ValueError(f"command must be (vx, vy, yaw_rate), got {command!r}")
         xi_xy, p0_xy = xi.tolist(), p0.tolist()

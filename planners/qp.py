@@ -111,6 +111,8 @@ class QPSolver(ABC):
         self.cold_retries = 0
         self._r = np.zeros(qp.m)
         self._t = np.zeros((2, qp.m))
+        # its two rows as views made once: lower - C x and C x - upper
+        self._t_lo, self._t_hi = self._t[0], self._t[1]
 
     def solve(self) -> tuple[np.ndarray, bool]:
         """Solve the bound QP as it is now: (x, True), or (the previous solution, False) on a
@@ -150,10 +152,9 @@ class QPSolver(ABC):
             return True
         qp.upper[: qp.n_eq] = qp.b
         r = np.matmul(qp.rows, x, out=self._r)
-        t = self._t
-        np.subtract(qp.lower, r, out=t[0])
-        np.subtract(r, qp.upper, out=t[1])
-        return float(np.maximum.reduce(t, axis=None)) <= self.residual_tol * (1.0 + math.sqrt(xx))
+        np.subtract(qp.lower, r, out=self._t_lo)
+        np.subtract(r, qp.upper, out=self._t_hi)
+        return float(np.maximum.reduce(self._t, axis=None)) <= self.residual_tol * (1.0 + math.sqrt(xx))
 
     @abstractmethod
     def _solve(self) -> np.ndarray | None:

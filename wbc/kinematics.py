@@ -74,6 +74,7 @@ class WBCKinematics:
         self.Jc = np.zeros((3 * n_pts, self.nv))
         self.contact_drift = np.zeros(3 * n_pts)
         self._contact_rows = [slice(3 * k, 3 * k + 3) for k in range(len(self.contact_frames))]
+        self._contact_slots = tuple(zip(self.contact_frames, self._contact_rows))
         # flat indices of the strict lower triangle of M and of their mirror entries above the diagonal
         rows, cols = np.tril_indices(self.nv, -1)
         self._lower_flat = rows * self.nv + cols
@@ -119,9 +120,10 @@ class WBCKinematics:
         pin.updateFramePlacements(model, data)
         lwa = self._lwa
         Jc, drift = self.Jc, self.contact_drift
-        for fid, rows in zip(self.contact_frames, self._contact_rows):
-            Jc[rows] = pin.getFrameJacobian(model, data, fid, lwa)[:3]
-            drift[rows] = pin.getFrameClassicalAcceleration(model, data, fid, lwa).linear
+        jacobian, acceleration = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
+        for fid, rows in self._contact_slots:
+            Jc[rows] = jacobian(model, data, fid, lwa)[:3]
+            drift[rows] = acceleration(model, data, fid, lwa).linear
 
     @property
     def contact_pos(self) -> np.ndarray:

@@ -176,7 +176,8 @@ class _OrientationTask(Task):
     def _set_rotation_target(self, rot_des, ang_vel_des) -> None:
         self.rot_des = np.asarray(rot_des, dtype=float)
         self.ang_vel_des = np.zeros(3) if ang_vel_des is None else np.asarray(ang_vel_des, dtype=float)
-        self._turning = bool(np.count_nonzero(self.ang_vel_des))
+        # any() of the floats: non-zero (NaN included) as count_nonzero, without numpy's dispatch
+        self._turning = any(self.ang_vel_des.tolist())
 
     @abstractmethod
     def _evaluate(self, kin, jac: np.ndarray, err: np.ndarray, drift: np.ndarray, xdot: np.ndarray) -> None:

@@ -42,6 +42,7 @@ from eco_mpc.config import check_ranges
 from models import bruce_data as bd
 
 GRAVITY = np.array([0.0, 0.0, -bd.GRAVITY])
+_FOOT_FORCE_REG = 1e-9 * np.eye(3)  # keeps foot_force's 3 x 3 normal matrix invertible
 
 
 @dataclass
@@ -291,4 +292,4 @@ def foot_force(kin, tau_ext: np.ndarray, point_rows: slice, leg_cols: np.ndarray
     """
     jc = kin.Jc[point_rows]  # (6, nv): toe and heel rows of this foot
     j_foot = 0.5 * (jc[0:3] + jc[3:6])[:, leg_cols]  # (3, 5)
-    return np.linalg.solve(j_foot @ j_foot.T + 1e-9 * np.eye(3), j_foot @ tau_ext[leg_cols])
+    return np.linalg.solve(j_foot @ j_foot.T + _FOOT_FORCE_REG, j_foot @ tau_ext[leg_cols])

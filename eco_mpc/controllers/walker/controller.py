@@ -16,6 +16,7 @@ import json
 import math
 import time
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
@@ -39,6 +40,9 @@ OBSERVER_LEAD_S = 0.04  # s, the contact observer's start before the touchdown w
 _POINTS = {"l": slice(0, 2), "r": slice(2, 4)}
 #: the contact flags (models.CONTACT_POINTS order) of single stance on each foot
 _STANCE_CONTACT = {side: np.isin(np.arange(4), np.arange(4)[pts]) for side, pts in _POINTS.items()}
+#: the feet planted by the gait phase (read-only: returned by MPCWalker._stance_feet every tick)
+_STANCE_FEET = {side: MappingProxyType({"l": side == "l", "r": side == "r"}) for side in "lr"}
+_BOTH_FEET = MappingProxyType({"l": True, "r": True})
 
 
 def _other(side: str) -> str:
@@ -192,9 +196,7 @@ class MPCWalker:
 
     def _stance_feet(self) -> dict:
         """Feet planted by the gait phase: both outside single support, the stance foot while walking."""
-        if self.mode == WALK:
-            return {"l": self.stance == "l", "r": self.stance == "r"}
-        return {"l": True, "r": True}
+        return _STANCE_FEET[self.stance] if self.mode == WALK else _BOTH_FEET
 
     def _observing(self, t: float) -> bool:
         """The contact observer runs from OBSERVER_LEAD_S before a step's touchdown window opens
