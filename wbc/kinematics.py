@@ -75,6 +75,9 @@ class WBCKinematics:
         self.contact_drift = np.zeros(3 * n_pts)
         self._contact_rows = [slice(3 * k, 3 * k + 3) for k in range(len(self.contact_frames))]
         self._contact_slots = tuple(zip(self.contact_frames, self._contact_rows))
+        # live views of frame placements (Pinocchio's oMf entries), made once: frame_views()
+        self._frame_views = {}
+        self._contact_translations = [self.frame_views(fid)[0] for fid in self.contact_frames]
         # flat indices of the strict lower triangle of M and of their mirror entries above the diagonal
         rows, cols = np.tril_indices(self.nv, -1)
         self._lower_flat = rows * self.nv + cols
@@ -130,13 +133,25 @@ class WBCKinematics:
         """(n_points, 3) world positions of the contact points at the last update (a new array)."""
         if self._contact_pos is None:
             # read from the frames once per update: the estimator and the touchdown test both ask
-            oMf = self.data.oMf
-            self._contact_pos = np.array([oMf[fid].translation for fid in self.contact_frames])
+            self._contact_pos = np.array(self._contact_translations)
         return self._contact_pos.copy()
 
     def is_current(self, q: np.ndarray, v: np.ndarray) -> bool:
         """True when the last :meth:`update` was at exactly this (q, v), so its terms still hold."""
         return self._seen == (q.tobytes(), v.tobytes())
+
+    def frame_views(self, fid: int) -> tuple[np.ndarray, np.ndarray]:
+        """(translation (3,), rotation (3, 3)) of frame ``fid``'s world placement as live read-only
+        views of Pinocchio's data, made once: every update() refreshes them in place (copy what must
+        outlive the tick). Reading them skips building a placement object per access."""
+        views = self._frame_views.get(fid)
+        if views is None:
+            placement = self.data.oMf[fid]
+            views = (placement.translation, placement.rotation)
+            for view in views:
+                view.flags.writeable = False
+            self._frame_views[fid] = views
+        return views
 
     # frame helpers, valid after update()
     def frame_placement(self, name: str):

@@ -30,6 +30,21 @@ EQUALITY = "equality"
 INEQUALITY = "inequality"
 
 
+def _views(limit, kin, rows, kin_views):
+    """(rows' vdot block, rows' force block, *kin_views()) for ``limit``, made on its first write and
+    kept while ``kin`` and ``rows`` are the same objects. The kinematics' M, Jc and h are arrays it
+    rewrites in place, so views of them stay current; slicing them again every tick costs more than
+    the write. A ``joints_v`` given as an index array makes copies, not views: then nothing is kept."""
+    cached = limit.__dict__.get("_views_cache")
+    if cached is not None and cached[0] is kin and cached[1] is rows:
+        return cached[2]
+    nv = limit._nv
+    views = (rows[:, :nv], rows[:, nv:], *kin_views())
+    if all(v.base is not None for v in views[2:]):
+        limit._views_cache = (kin, rows, views)
+    return views
+
+
 @dataclass(frozen=True)
 class VariableLayout:
     """x = [vdot (nv), f (3 n_points)]: generalized accelerations, then one 3-D force per point."""
@@ -98,10 +113,11 @@ class FloatingBaseDynamics(Limit):
         self._nv = layout.nv
 
     def write(self, kin, rows, lower, upper) -> None:
-        nv = self._nv
-        rows[:, :nv] = kin.M[:6]
-        np.negative(kin.Jc[:, :6].T, out=rows[:, nv:])
-        np.negative(kin.h[:6], out=lower)
+        vdot_rows, force_rows, M_b, Jc_bT, h_b = _views(self, kin, rows, lambda: (
+            kin.M[:6], kin.Jc[:, :6].T, kin.h[:6]))
+        vdot_rows[:] = M_b
+        np.negative(Jc_bT, out=force_rows)
+        np.negative(h_b, out=lower)
 
 
 class FrictionPyramid(Limit):
@@ -194,9 +210,11 @@ class TorqueEnvelope(Limit):
         self._nv = layout.nv
 
     def write(self, kin, rows, lower, upper) -> None:
-        nv, j = self._nv, self.joints_v
-        np.matmul(self.G, kin.M[j], out=rows[:, :nv])
-        np.matmul(self._G_neg, kin.Jc[:, j].T, out=rows[:, nv:])
-        gh = np.matmul(self.G, kin.h[j], out=self._gh)
+        j = self.joints_v
+        vdot_rows, force_rows, M_j, Jc_jT, h_j = _views(self, kin, rows, lambda: (
+            kin.M[j], kin.Jc[:, j].T, kin.h[j]))
+        np.matmul(self.G, M_j, out=vdot_rows)
+        np.matmul(self._G_neg, Jc_jT, out=force_rows)
+        gh = np.matmul(self.G, h_j, out=self._gh)
         np.subtract(self.lo, gh, out=lower)
         np.subtract(self.hi, gh, out=upper)

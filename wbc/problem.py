@@ -42,6 +42,9 @@ class WholeBodyQP:
         self._w = np.zeros(k)
         self._rate = np.zeros(k)
         self._wj = np.zeros((k, nv))
+        # views used every tick, made once
+        self._JT = self.J.T
+        self._w_col = self._w[:, None]
         # the stacked objective's per-row data; every task keeps views of its rows (Task.bind)
         self.err = np.zeros(k)
         self.drift = np.zeros(k)
@@ -119,9 +122,9 @@ class WholeBodyQP:
         r += rate
         r += self.drift
         np.subtract(self.a_ff, r, out=r)
-        w = np.multiply(self.weight, row_on, out=self._w)
-        wj = np.multiply(J, w[:, None], out=self._wj)
-        np.matmul(J.T, wj, out=self._H_vv)
+        np.multiply(self.weight, row_on, out=self._w)
+        wj = np.multiply(J, self._w_col, out=self._wj)
+        np.matmul(self._JT, wj, out=self._H_vv)
         self._diag += self.reg_vdot
         np.matmul(r, wj, out=self._g_v)
         np.negative(self._g_v, out=self._g_v)

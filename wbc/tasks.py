@@ -294,7 +294,7 @@ class SwingAnklePositionTask(Task):
 
     def write_terms(self, kin, jac, err, drift) -> None:
         fid = kin.frame_id(self.frame)
-        np.subtract(kin.data.oMf[fid].translation, self.pos_des, out=err)
+        np.subtract(kin.frame_views(fid)[0], self.pos_des, out=err)
         jac[:] = pin.getFrameJacobian(kin.model, kin.data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
         drift[:] = pin.getFrameClassicalAcceleration(kin.model, kin.data, fid, pin.LOCAL_WORLD_ALIGNED).linear
 
@@ -327,7 +327,7 @@ class SwingFootOrientationTask(_OrientationTask):
         fid = kin.frame_id(self.frame)
         model, data = kin.model, kin.data
         jw = pin.getFrameJacobian(model, data, fid, pin.LOCAL)[3:6]
-        E = self.rot_des.T @ data.oMf[fid].rotation
+        E = self.rot_des.T @ kin.frame_views(fid)[1]
         e = pin.log3(E)
         err[:] = e[1:]
         jl = pin.Jlog3(E)

@@ -169,25 +169,25 @@ class MPCWalker:
     def ankle(self) -> dict:
         """{'l', 'r'}: ankle frame positions (world, m) at this tick's kinematics update."""
         if self._ankle_now is None:
-            oMf = self._tick_frames()
-            self._ankle_now = {s: oMf[self._ankle[s]].translation.copy() for s in "lr"}
+            kin = self._tick_kinematics()
+            self._ankle_now = {s: kin.frame_views(self._ankle[s])[0].copy() for s in "lr"}
         return self._ankle_now
 
     @property
     def foot_yaw(self) -> dict:
         """{'l', 'r'}: sole frame yaws (rad) at this tick's kinematics update."""
         if self._foot_yaw_now is None:
-            oMf = self._tick_frames()
-            self._foot_yaw_now = {s: yaw_of_matrix(oMf[self._sole[s]].rotation) for s in "lr"}
+            kin = self._tick_kinematics()
+            self._foot_yaw_now = {s: yaw_of_matrix(kin.frame_views(self._sole[s])[1]) for s in "lr"}
         return self._foot_yaw_now
 
-    def _tick_frames(self):
-        """The frame placements of this tick's update (the one _estimate made)."""
+    def _tick_kinematics(self):
+        """The kinematics, checked to be at this tick's update (the one _estimate made)."""
         kin = self.wbc.kin
         if kin.updates != self._frames_update:
             raise RuntimeError("the walker's kinematics were updated after its estimate: ankle and foot yaw "
                                "would be read at another state")
-        return kin.data.oMf
+        return kin
 
     # ---- one tick ---------------------------------------------------------------------------
     def estimated_state(self) -> dict:
