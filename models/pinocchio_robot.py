@@ -31,6 +31,12 @@ class PinocchioRobot:
         # index of each model-order joint in the pinocchio velocity vector
         self.v_index = np.array([self.model.joints[self.model.getJointId(n)].idx_v for n in JOINT_NAMES])
         self.q_index = np.array([self.model.joints[self.model.getJointId(n)].idx_q for n in JOINT_NAMES])
+        # when the joints fill q[7:] and v[6:] (BRUCE's model), the model-order vectors in those
+        # slots' order: configuration_at() then builds q and v with one concatenation each
+        full = (np.array_equal(np.sort(self.q_index), np.arange(7, self.nq))
+                and np.array_equal(np.sort(self.v_index), np.arange(6, self.nv)))
+        self._q_order = np.argsort(self.q_index) if full else None
+        self._v_order = np.argsort(self.v_index) if full else None
 
     def frame_id(self, name: str) -> int:
         if not self.model.existFrame(name):
@@ -57,6 +63,15 @@ class PinocchioRobot:
                          qdot_joints=None) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`configuration` with the base orientation given as a unit ``pin.Quaternion``
         (:meth:`unit_quaternion`), for a caller that also needs its rotation matrix."""
+        n = len(JOINT_NAMES)
+        if (self._q_order is not None and base_lin_vel_world is not None and base_ang_vel_body is not None
+                and type(q_joints) is np.ndarray and type(qdot_joints) is np.ndarray
+                and q_joints.shape == (n,) and qdot_joints.shape == (n,)):
+            # the same values as the general form below, in two concatenations
+            q = np.concatenate((base_pos, quat.coeffs(), q_joints[self._q_order]), dtype=float)
+            v = np.concatenate((quat.conjugate() * np.asarray(base_lin_vel_world, dtype=float), base_ang_vel_body,
+                                qdot_joints[self._v_order]), dtype=float)
+            return q, v
         q = np.zeros(self.nq)
         q[:3] = base_pos
         q[3:7] = quat.coeffs()

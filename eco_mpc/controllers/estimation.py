@@ -98,6 +98,7 @@ class BaseKalmanFilter:
         self.anchors = np.zeros((4, 3))
         self.planted = np.zeros(4, dtype=bool)
         self.F = np.array([[1.0, dt, -0.5 * dt * dt], [0.0, 1.0, -dt], [0.0, 0.0, 1.0]])
+        self._FT = self.F.T
         qa, qb = config.accel_noise ** 2, config.accel_bias_walk ** 2
         self.Q = np.array([[qa * dt**4 / 4, qa * dt**3 / 2, 0.0], [qa * dt**3 / 2, qa * dt * dt, 0.0],
                            [0.0, 0.0, qb * dt]])
@@ -125,7 +126,7 @@ class BaseKalmanFilter:
         x = self.x
         # b a^T as the broadcast product (np.outer's own, without its Python-level wrapper)
         x[:] = self.F @ x + self._b[:, None] * acc_world
-        self.P = self.F @ self.P @ self.F.T + self.Q
+        self.P = self.F @ self.P @ self._FT + self.Q
 
     def correct(self, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """Anchor the points that start to bear weight, then update with the planted points' mean
@@ -144,7 +145,8 @@ class BaseKalmanFilter:
         e = np.array([w @ (self.anchors - rel_pos), -(w @ point_vel)]) - x[:2]
         P = self.P
         # S = H P H^T + R (2 x 2) inverted in closed form; K = P H^T S^-1 (3 x 2)
-        a, b, d = P[0, 0] + self._r_pos / n, P[0, 1], P[1, 1] + self._r_vel / n
+        (p00, p01, _), (_, p11, _), _ = P.tolist()
+        a, b, d = p00 + self._r_pos / n, p01, p11 + self._r_vel / n
         det = a * d - b * b
         s_inv = np.array([[d, -b], [-b, a]]) / det
         K = P[:, :2] @ s_inv
