@@ -7,7 +7,13 @@ One seeded walk on the MuJoCo bench (the loop of ``eco-mpc walk``, without recor
   QP solve: the back end's solve call alone, median and p99;
   planner solve: DCMStepPlanner.solve calls that ran the QP, median;
   simulator step: Simulator.step (actuator model, MuJoCo step, state read-out), median, timed on a
-    replay of the run's own commands on a fresh simulator (the same states: the plant is deterministic).
+    replay of the run's own commands on a fresh simulator (the same states: the plant is deterministic);
+  per tick: the loop's CPU time per 1 ms tick, and how its wall time divides (shares of the mean
+    tick, which add up; shares rather than times, since on a shared machine the wall-clock means
+    carry the other processes' time): the controller tick (its WBC tick, of which the QP; the
+    planner's solves spread over every tick; the rest: estimation, kinematics, swing curve, targets,
+    command) and the loop outside the controller (simulator step, sensor model, meters, fall rule,
+    runner).
 Times are wall-clock (time.perf_counter) in microseconds. On a shared machine they move by tens of
 percent with the load, which is printed with them: compare figures from one session, back to back.
 """
@@ -70,7 +76,13 @@ def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: st
     planner_us = _us(walker.planner.stats.solve_times_s)
     sim_us = _us(_replay_step_times(log.commands, pose, seed))
     ctrl = walker.tick_timer.summary()
+    n_ticks = max(walker.tick_timer.count, 1)
+    loop_us = s["wall_time_s"] * 1e6 / n_ticks
+    ctrl_mean = walker.tick_timer.mean_us()
     return {
+        "tick_mean_us": loop_us, "controller_mean_us": ctrl_mean, "wbc_mean_us": walker.wbc.step_timer.mean_us(),
+        "qp_mean_us": walker.wbc.solve_timer.mean_us(),
+        "planner_per_tick_us": float(np.sum(planner_us)) / n_ticks, "outside_controller_us": loop_us - ctrl_mean,
         "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
         "cpu_time_s": cpu, "cpu_real_time_factor": s["sim_time_s"] / cpu if cpu > 0 else float("nan"),
         "fell": s["fell"], "steps": s["controller_stats"]["steps"], "qp_failures": s["controller_stats"]["qp_failures"],
@@ -107,6 +119,15 @@ def main(argv=None) -> None:
     print(f"  QP solve         median {r['qp_median_us']:7.1f} us   p99 {r['qp_p99_us']:7.1f} us")
     print(f"  planner solve    median {r['planner_median_us']:7.1f} us   ({r['planner_solves']} solves)")
     print(f"  simulator step   median {r['sim_median_us']:7.1f} us   (replay of the run's commands)")
+    tick = r["tick_mean_us"]
+    share = {k: 100.0 * r[k] / tick for k in ("controller_mean_us", "wbc_mean_us", "qp_mean_us",
+                                                "planner_per_tick_us", "outside_controller_us")}
+    rest = share["controller_mean_us"] - share["wbc_mean_us"] - share["planner_per_tick_us"]
+    print(f"  per tick         {r['cpu_time_s'] * 1e6 / (r['sim_time_s'] * 1e3):.0f} us of CPU; of the wall time: "
+          f"controller {share['controller_mean_us']:.0f} % (WBC {share['wbc_mean_us']:.0f} %, of which QP "
+          f"{share['qp_mean_us']:.0f} %; planner {share['planner_per_tick_us']:.0f} %; estimation, kinematics, swing, "
+          f"targets, command {rest:.0f} %), outside the controller {share['outside_controller_us']:.0f} % "
+          f"(simulator, sensors, meters, fall rule, runner)")
 
 
 if __name__ == "__main__":

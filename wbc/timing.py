@@ -23,6 +23,11 @@ class TickTimer:
     def count(self) -> int:
         return self._n
 
+    def mean_us(self) -> float:
+        """Mean duration (us) over the recorded window (NaN when empty)."""
+        k = min(self._n, len(self._buf))
+        return float(np.mean(self._buf[:k]) * 1e6) if k else float("nan")
+
     def summary(self) -> dict:
         """{'n', 'median_us', 'p99_us', 'max_us'} over the recorded window (NaN when empty)."""
         k = min(self._n, len(self._buf))
