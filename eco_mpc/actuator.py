@@ -154,10 +154,10 @@ def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *,
     """
     cmd = None if tau_ff is None else np.asarray(tau_ff, dtype=float)
     if kp is not None and q_des is not None:
-        p = kp * (q_des - q[..., :np.shape(kp)[-1]])
+        p = kp * (q_des - q[..., :_width(kp)])
         cmd = p if cmd is None else cmd + p
     if kd is not None:
-        d = kd * ((0.0 if qdot_des is None else qdot_des) - qdot[..., :np.shape(kd)[-1]])
+        d = kd * ((0.0 if qdot_des is None else qdot_des) - qdot[..., :_width(kd)])
         cmd = d if cmd is None else cmd + d
     if out is None:
         out = np.empty(q.shape)
@@ -182,6 +182,11 @@ def actuator_torques(config: ActuatorConfig, q: np.ndarray, qdot: np.ndarray, *,
     lim = config.arm_torque_limit
     np.minimum(np.maximum(arms, -lim), lim, out=out[..., _ARMS])
     return out
+
+
+def _width(a) -> int:
+    """Last-axis length of a command array (np.shape's, without its call for an ndarray)."""
+    return a.shape[-1] if type(a) is np.ndarray else np.shape(a)[-1]
 
 
 _last_arm_pose: list = [None, None]  # [the pose tuple last converted, its array]
