@@ -127,6 +127,10 @@ class DCMStepPlanner:
         self._G = -2.0 * M.T * w[None, :]  # f = G @ target
         self._A, self._lower, self._upper, self._f = qp.rows, qp.lower, qp.upper, qp.g
         self._target = np.zeros(N_VAR)
+        # the blocks rewritten on every solve, as views made once
+        self._p0_eq = self._lower[0:2]
+        self._step0_lower, self._step0_upper = self._lower[6:8], self._upper[6:8]
+        self._p1_target = self._target[0:2]
         self._fill_constant_rows()
         options = {"eps": cfg.solver_eps, **(solver_options or {})}
         self._solver = make_solver(cfg.solver, qp, **options)
@@ -205,14 +209,14 @@ class DCMStepPlanner:
         decay = math.exp(-w * tau)
         self._A[0, _S] = -((xi_xy[0] - p0_xy[0]) * decay)
         self._A[1, _S] = -((xi_xy[1] - p0_xy[1]) * decay)
-        self._lower[0:2] = p0
+        self._p0_eq[:] = p0
         # the first step's bounds move with the stance foot
         shift = self._R0T @ p0
-        np.add(self._step0_bounds[0], shift, out=self._lower[6:8])
-        np.add(self._step0_bounds[1], shift, out=self._upper[6:8])
+        np.add(self._step0_bounds[0], shift, out=self._step0_lower)
+        np.add(self._step0_bounds[1], shift, out=self._step0_upper)
         self._sigma_bounds = (math.exp(w * max(cfg.step_time_min, tau)), math.exp(w * max(cfg.step_time_max, tau)))
         self._lower[12], self._upper[12] = self._sigma_bounds
-        np.add(p0, dP[0], out=self._target[0:2])
+        np.add(p0, dP[0], out=self._p1_target)
         np.matmul(self._G, self._target, out=self._f)
         return thetas, B, dP
 
