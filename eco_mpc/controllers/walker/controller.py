@@ -161,7 +161,9 @@ class MPCWalker:
         # the ankles and foot yaws are read at step changes only: taken from this update on first use
         self._ankle_now = self._foot_yaw_now = None
         self._frames_update = kin.updates
-        self.dcm_meas = self.com[:2] + self.vcom[:2] / self.omega
+        # xi = c + cdot / omega on the xy floats (the same operations as on the arrays, fewer calls)
+        (cx, cy, _), (vx, vy, _) = self.com.tolist(), self.vcom.tolist()
+        self.dcm_meas = np.array([cx + vx / self.omega, cy + vy / self.omega])
         if not self.privileged and self._observing(sensors.t):
             self.observer.update(q, v, kin.M, kin.h, sensors.tau)
 
@@ -238,7 +240,8 @@ class MPCWalker:
         a = self.cfg.dcm_filter
         dx, dy = self.dcm_meas.tolist()
         if math.isfinite(dx) and math.isfinite(dy):
-            self.xi = a * self.xi + (1.0 - a) * self.dcm_meas
+            x0, x1 = self.xi.tolist()
+            self.xi = np.array([a * x0 + (1.0 - a) * dx, a * x1 + (1.0 - a) * dy])
         if self.mode == WALK:
             self.heading_ref += self.command[2] * (t - self._t_last)
         self._t_last = t
