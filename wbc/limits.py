@@ -30,17 +30,17 @@ EQUALITY = "equality"
 INEQUALITY = "inequality"
 
 
-def _views(limit, kin, rows, kin_views):
+def _views(limit, kin, rows, kin_views, keep: bool = True):
     """(rows' vdot block, rows' force block, *kin_views()) for ``limit``, made on its first write and
     kept while ``kin`` and ``rows`` are the same objects. The kinematics' M, Jc and h are arrays it
-    rewrites in place, so views of them stay current; slicing them again every tick costs more than
-    the write. A ``joints_v`` given as an index array makes copies, not views: then nothing is kept."""
+    rewrites in place, so slices of them stay current; slicing them again every tick costs more than
+    the write. ``keep=False`` (kin_views() makes copies, e.g. by an index array) makes them anew."""
     cached = limit.__dict__.get("_views_cache")
     if cached is not None and cached[0] is kin and cached[1] is rows:
         return cached[2]
     nv = limit._nv
     views = (rows[:, :nv], rows[:, nv:], *kin_views())
-    if all(v.base is not None for v in views[2:]):
+    if keep:
         limit._views_cache = (kin, rows, views)
     return views
 
@@ -212,7 +212,7 @@ class TorqueEnvelope(Limit):
     def write(self, kin, rows, lower, upper) -> None:
         j = self.joints_v
         vdot_rows, force_rows, M_j, Jc_jT, h_j = _views(self, kin, rows, lambda: (
-            kin.M[j], kin.Jc[:, j].T, kin.h[j]))
+            kin.M[j], kin.Jc[:, j].T, kin.h[j]), keep=isinstance(j, slice))
         np.matmul(self.G, M_j, out=vdot_rows)
         np.matmul(self._G_neg, Jc_jT, out=force_rows)
         gh = np.matmul(self.G, h_j, out=self._gh)

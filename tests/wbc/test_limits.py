@@ -114,3 +114,29 @@ def test_a_task_and_a_limit_added_from_outside(robot, standing_q):
     sol = wbc.solve(q, v, targets)
     assert sol.ok
     assert np.max(np.abs(sol.qddot[knees])) == pytest.approx(20.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("legs_as", ["slice", "index array"])
+def test_limits_rewritten_in_place_follow_the_kinematics_across_updates(robot, make_random_state, legs_as):
+    """A limit keeps its row and kinematics views between writes: after the kinematics move to a
+    new state, rows written into the same arrays equal freshly computed ones, bit for bit."""
+    rng = np.random.default_rng(5)
+    kin = WBCKinematics(robot)
+    layout = VariableLayout(kin.nv, N_POINTS)
+    lo = int(kin.v_index[0])
+    legs = slice(lo, lo + bd.N_LEG) if legs_as == "slice" else kin.v_index[: bd.N_LEG]
+    def make():
+        return FloatingBaseDynamics(), TorqueEnvelope.from_one_sided(*torque_envelope(), legs)
+
+    for lim, fresh in zip(make(), make()):
+        rows, lower, upper = np.zeros((lim.dim, layout.n)), np.zeros(lim.dim), np.zeros(lim.dim)
+        lim.setup(layout, rows, lower, upper)
+        for _ in range(3):
+            kin.update(*make_random_state(rng))
+            lim.write(kin, rows, lower, upper)
+            # a twin limit, so that the one under test keeps its views of these rows
+            want_rows, want_lower, want_upper = fresh.compute_rows(kin, layout)
+            np.testing.assert_array_equal(rows, want_rows)
+            np.testing.assert_array_equal(lower, want_lower)
+            if lim.kind != EQUALITY:
+                np.testing.assert_array_equal(upper, want_upper)

@@ -182,3 +182,25 @@ def test_a_non_finite_read_out_mid_step_is_counted_not_raised():
     assert np.all(np.isfinite(walker.xi))
     cmd = walker.step(state, state.t + 0.002)
     assert np.all(np.isfinite(cmd.tau_ff))
+
+
+def test_ankles_and_foot_yaws_are_read_from_the_ticks_own_kinematics():
+    from eco_mpc.simulator import Simulator
+    from models.rotations import yaw_of_matrix
+
+    sim = Simulator()
+    sim.reset("vendor_stance", 0)
+    walker = MPCWalker()
+    walker.reset(sim.sense())
+    kin = walker.wbc.kin
+    for side in "lr":
+        np.testing.assert_array_equal(walker.ankle[side], kin.data.oMf[kin.frame_id(f"ankle_{side}")].translation)
+        assert walker.foot_yaw[side] == yaw_of_matrix(kin.data.oMf[kin.frame_id(f"sole_{side}")].rotation)
+    kept = {s: a.copy() for s, a in walker.ankle.items()}
+    q, v = kin.q.copy(), kin.v.copy()
+    q[7:] += 0.1
+    kin.update(q, v)  # someone moves the kinematics after the walker's estimate
+    np.testing.assert_array_equal(walker.ankle["l"], kept["l"])  # read before: kept as it was
+    walker._ankle_now = None
+    with pytest.raises(RuntimeError, match="updated after its estimate"):
+        walker.ankle  # noqa: B018 - a read at another state refuses
