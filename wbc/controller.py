@@ -140,7 +140,8 @@ class WholeBodyController:
             lm.weight[:] = self._com_weight[damped]
             self._damped = damped
         self.base_orientation.set_target(t.base_rotation(), t.base_ang_vel)
-        self.posture.set_target(t.posture)
+        self.posture.set_target(t.posture, t.posture_vel, t.posture_acc)
+        self.posture.weight[:] = self.config.w_posture if t.posture_weight is None else t.posture_weight
         self.arm_hold.set_target(t.posture)
         for side in self._swinging:
             st = t.swing[side]

@@ -32,6 +32,10 @@ class WBCTargets:
     base_ang_vel: desired base angular velocity (body axes, rad/s).
     swing: per side 'l'/'r' a SwingTarget; a side whose two points are both out of contact needs one.
     posture: (16,) joint reference in model order (rad); legs feed the posture task, arms the hold.
+    posture_vel, posture_acc: optional (16,) rate and acceleration of a moving leg reference (a tracked
+      gait), the posture task's xdot_des and feed-forward (rad/s, rad/s^2); None holds the posture.
+    posture_weight: optional (10,) per-joint weights of the leg posture task this tick, replacing the
+      config's w_posture (e.g. a swing leg tracked closely, a stance leg only regularised).
     com_xy_damped_only: single stance mode: CoM xy is damped (Kp = 0) and weighted lightly.
     fz_min, fz_max: optional (4,) per-point normal force bounds replacing the config's for stance
       points (a planner unloading a point sets fz_min to 0).
@@ -48,6 +52,9 @@ class WBCTargets:
     com_xy_damped_only: bool = False
     fz_min: np.ndarray | None = None
     fz_max: np.ndarray | None = None
+    posture_vel: np.ndarray | None = None
+    posture_acc: np.ndarray | None = None
+    posture_weight: np.ndarray | None = None
 
     def base_rotation(self) -> np.ndarray:
         r = np.asarray(self.base_rot, dtype=float)
@@ -66,10 +73,11 @@ class WBCTargets:
             got = value.shape if isinstance(value, np.ndarray) else np.shape(value)
             if got != shape:
                 raise ValueError(f"WBCTargets.{name}: expected shape {shape}, got {got}")
-        for name in ("fz_min", "fz_max"):
+        for name, shape in (("fz_min", (4,)), ("fz_max", (4,)), ("posture_vel", (bd.N_JOINTS,)),
+                            ("posture_acc", (bd.N_JOINTS,)), ("posture_weight", (bd.N_LEG,))):
             v = getattr(self, name)
-            if v is not None and np.shape(v) != (4,):
-                raise ValueError(f"WBCTargets.{name}: expected shape (4,), got {np.shape(v)}")
+            if v is not None and np.shape(v) != shape:
+                raise ValueError(f"WBCTargets.{name}: expected shape {shape}, got {np.shape(v)}")
         contact = np.asarray(self.contact, dtype=bool).tolist()
         for side, pts in (("l", contact[0:2]), ("r", contact[2:4])):
             if not any(pts) and side not in self.swing:

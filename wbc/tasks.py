@@ -341,7 +341,8 @@ class SwingFootOrientationTask(_OrientationTask):
 
 
 class JointPostureTask(Task):
-    """Joint accelerations toward a reference posture: a_des = Kp (q_ref - q) - Kd qdot.
+    """Joint accelerations toward a reference posture: a_des = qdd_ref + Kp (q_ref - q) + Kd (qd_ref - qdot)
+    (qd_ref, qdd_ref zero for a held posture).
 
     ``joints`` are indices into the model joint order (models.JOINT_NAMES); the task maps them to
     Pinocchio's order by name through the kinematics' index arrays.
@@ -357,9 +358,14 @@ class JointPostureTask(Task):
         self._jac[np.arange(self.dim), self._vi] = 1.0
         self.q_ref = np.zeros(self.dim)
 
-    def set_target(self, q_ref_model: np.ndarray) -> None:
-        """Reference for the task's joints, taken from a 16-vector in model order (rad)."""
+    def set_target(self, q_ref_model: np.ndarray, qd_ref_model: np.ndarray | None = None,
+                   qdd_ref_model: np.ndarray | None = None) -> None:
+        """Reference for the task's joints, taken from 16-vectors in model order: positions (rad) and,
+        for a moving reference, its rates (rad/s, xdot_des) and accelerations (rad/s^2, a_ff), so that
+        a_des = qdd_ref + Kp (q_ref - q) + Kd (qd_ref - qdot); None is zero."""
         self.q_ref = np.asarray(q_ref_model, dtype=float)[self.joints]
+        self.xdot_des[:] = 0.0 if qd_ref_model is None else np.asarray(qd_ref_model, dtype=float)[self.joints]
+        self.a_ff[:] = 0.0 if qdd_ref_model is None else np.asarray(qdd_ref_model, dtype=float)[self.joints]
 
     def compute_error(self, kin) -> np.ndarray:
         return kin.q[self._qi] - self.q_ref
