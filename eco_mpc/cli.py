@@ -128,6 +128,22 @@ def cmd_stand(args) -> int:
     return _finish("stand", result, args)
 
 
+def _with_gait(args, spec: str, options: dict) -> dict:
+    """The controller section with --gait's walker gait (the MPC walker only; refused where --config,
+    --set or the spec also name it)."""
+    from eco_mpc.registry import controller_kind, controller_settings, spec_options
+
+    if args.gait is None:
+        return options
+    if controller_kind(spec) != "mpc":
+        raise ConfigError(f"--gait is for --controller mpc, not {args.controller!r}")
+    if "gait" in options or "gait" in spec_options(spec):
+        raise ConfigError("controller.gait is given twice, by --gait and by --config/--set or the spec; give it once")
+    options = {**options, "gait": args.gait}
+    controller_settings(spec, options)
+    return options
+
+
 def cmd_walk(args) -> int:
     from eco_mpc.outputs import check_run_dir
     from eco_mpc.registry import make_controller
@@ -149,6 +165,7 @@ def cmd_walk(args) -> int:
     elif args.policy:
         raise ConfigError(f"--policy is for --controller policy, not {args.controller!r}")
     sim, actuator, options = _configs(args, spec)
+    options = _with_gait(args, spec, options)
     controller = make_controller(spec, **options)
     commands = commands or [CommandEvent(0.0, args.speed, args.vy, args.yaw_rate)]
     window = min(args.window_start, args.duration / 2)
@@ -254,6 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--yaw-rate", type=float, default=0.0, help="yaw rate command, rad/s in [-0.6, 0.6]")
     p.add_argument("--window-start", type=float, default=5.0,
                    help="speed and power are averaged from this time to the end, s (at most half the run)")
+    p.add_argument("--gait", choices=("dcm", "library"), default=None,
+                   help="the MPC walker's gait (controller.gait): dcm (the DCM planner's steps, the default) or "
+                        "library (the offline gait library tracked under the DCM feedback)")
     p.add_argument("--viz", action="store_true", help="stream the run to meshcat")
     _add_stress_options(p)
     _add_run_options(p, 10.0)

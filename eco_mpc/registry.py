@@ -1,7 +1,9 @@
 """Controllers by name, so that the bench and the CLI never import a controller's internals.
 
-Specs: 'stand' (joint PD holding the vendor stance), 'mpc' (the DCM/WBC walker), 'policy:PATH' (a learned
-policy loaded by rl_bridge.load_policy), 'py:MODULE:FACTORY' (any importable factory).
+Specs: 'stand' (joint PD holding the vendor stance), 'mpc' (the DCM/WBC walker), 'mpc:FIELD=VALUE[:...]'
+(the walker with fields of its config section set, e.g. 'mpc:gait=library' or
+'mpc:gait=library:library.posture_weight=0.5'), 'policy:PATH' (a learned policy loaded by
+rl_bridge.load_policy), 'py:MODULE:FACTORY' (any importable factory).
 
 Each kind has one typed 'controller' config section (:func:`controller_settings`), validated whole
 before a controller is built: StandConfig, the walker's WalkerConfig (with its planner, swing, wbc and
@@ -74,11 +76,37 @@ def controller_kind(spec: str) -> str:
     """'stand', 'mpc', 'policy' or 'py' for a spec; ValueError naming the accepted forms."""
     if spec in ("stand", "mpc"):
         return spec
+    if spec.startswith("mpc:"):
+        return "mpc"
     if spec == "policy" or spec.startswith("policy:"):
         return "policy"
     if spec.startswith("py:"):
         return "py"
-    raise ValueError(f"unknown controller {spec!r}; use 'stand', 'mpc', 'policy:PATH' or 'py:MODULE:FACTORY'")
+    raise ValueError(f"unknown controller {spec!r}; use 'stand', 'mpc', 'mpc:FIELD=VALUE', 'policy:PATH' or "
+                     f"'py:MODULE:FACTORY'")
+
+
+def spec_options(spec: str) -> dict:
+    """The config fields an 'mpc:FIELD=VALUE[:FIELD=VALUE...]' spec sets, as a nested section
+    ('mpc:gait=library:library.posture_weight=0.5' -> {'gait': 'library', 'library': {'posture_weight':
+    0.5}}; YAML-typed values, dotted names for sub-sections); {} for every other spec."""
+    if not spec.startswith("mpc:"):
+        return {}
+    from eco_mpc.config import ConfigError, apply_overrides
+
+    items = spec[4:].split(":")
+    bad = [item for item in items if "=" not in item or not item.split("=", 1)[0].strip()]
+    if bad:
+        raise ConfigError(f"controller spec {spec!r}: expected 'mpc:FIELD=VALUE[:FIELD=VALUE...]', got {bad[0]!r}")
+    return apply_overrides({}, items)
+
+
+def _merged(options: dict, overrides: dict) -> dict:
+    """``options`` with ``overrides`` laid over it, sub-sections merged field by field."""
+    out = dict(options)
+    for k, v in overrides.items():
+        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
 
 
 def settings_class(kind: str):
@@ -115,7 +143,7 @@ def controller_settings(spec: str, options: dict | None = None):
     Raises ConfigError naming the field."""
     from eco_mpc.config import ConfigError, build
 
-    options = dict(options or {})
+    options = _merged(dict(options or {}), spec_options(spec))
     kind = controller_kind(spec)
     if kind != "py":
         return build(settings_class(kind), options, "controller")

@@ -118,7 +118,8 @@ def add_bench_commands(subparsers) -> argparse.ArgumentParser:
 
     p = bsub.add_parser("energy", help="controllers x speeds x seeded runs, metered after a settle period")
     p.add_argument("--controllers", default="mpc",
-                   help="comma-separated specs: mpc, stand, policy:PATH, py:MODULE:FACTORY")
+                   help="comma-separated specs: mpc, mpc:FIELD=VALUE (e.g. mpc:gait=library), stand, "
+                        "policy:PATH, py:MODULE:FACTORY")
     p.add_argument("--speeds", type=number_list(), default=(0.10, 0.15, 0.20), help="forward speed commands (m/s)")
     p.add_argument("--runs", type=int, default=10, help="seeded runs per controller and speed")
     p.add_argument("--duration", type=float, default=10.0, help="metered seconds after the settle period")

@@ -103,7 +103,8 @@ def add_faults_command(bsub) -> argparse.ArgumentParser:
                         description="Walk each controller under each fault cell at several seeds. Axes: " + axes
                         + "; or any dotted field sim.X, sim.sensors.X, actuator.X.")
     p.add_argument("--controllers", default="mpc",
-                   help="comma-separated specs: mpc, stand, policy:PATH, py:MODULE:FACTORY")
+                   help="comma-separated specs: mpc, mpc:FIELD=VALUE (e.g. mpc:gait=library), stand, "
+                        "policy:PATH, py:MODULE:FACTORY")
     p.add_argument("--axis", type=parse_axis, action="append", default=[], metavar="NAME=V1,V2",
                    help="a fault axis and its values, repeatable; given axes replace the default matrix")
     p.add_argument("--cell", type=parse_cell, action="append", default=[], metavar="NAME=V,NAME=V",

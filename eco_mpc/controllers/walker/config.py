@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from eco_mpc.controllers.estimation import EstimatorConfig
+from eco_mpc.controllers.walker.library_config import LibraryTrackingConfig
 from models import bruce_data as bd
 from planners.config import StepPlannerConfig
 from planners.swing import SwingConfig
@@ -27,6 +28,9 @@ def _swing_defaults() -> SwingConfig:
     # flexion of the swing is most of the knee's power (0.1 m/s: 3.0 W with a 2 cm apex at 0.10 s,
     # 2.4 W with these); raise it for rough terrain
     return SwingConfig(apex_height=0.015, apex_time=0.13)
+
+
+GAITS = ("dcm", "library")
 
 
 @dataclass
@@ -52,6 +56,11 @@ class WalkerConfig:
         the CoM's mean velocity over the last step in the heading frame. It removes the steady speed
         error that the swing legs' mass and the QP's CoP choices cause in the LIP's step sizes.
     speed_bias_max: bound on |b| per axis (m/s).
+    gait: 'dcm' (the DCM planner's steps with quintic swing curves around a held posture) or
+        'library' (the offline gait library's joint, CoM, attitude and swing references tracked under
+        the same DCM foothold and timing feedback; see ``library`` and
+        eco_mpc.controllers.walker.library_reference).
+    library: the library mode's settings (used when gait = 'library').
     heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
         the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
         yaw tracking lag does not accumulate into a heading error.
@@ -76,6 +85,8 @@ class WalkerConfig:
     heading_gain: float = 0.5
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
+    gait: str = "dcm"
+    library: LibraryTrackingConfig = field(default_factory=LibraryTrackingConfig)
 
     def __post_init__(self):
         o = "WalkerConfig"
@@ -92,6 +103,8 @@ class WalkerConfig:
         _in(o, "heading_gain", self.heading_gain, 0.0, 1.0)
         if self.swing_curve not in ("quintic", "bezier"):
             raise ValueError(f"{o}.swing_curve must be 'quintic' or 'bezier', got {self.swing_curve!r}")
+        if self.gait not in GAITS:
+            raise ValueError(f"{o}.gait must be one of {GAITS}, got {self.gait!r}")
         if self.first_stance not in ("l", "r"):
             raise ValueError(f"{o}.first_stance must be 'l' or 'r', got {self.first_stance!r}")
         if abs(self.planner.z_com - self.com_height) > 1e-9:

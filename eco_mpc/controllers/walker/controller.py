@@ -8,6 +8,11 @@ then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans 
 ``replan_period`` ticks, re-solves the swing curve toward the moving foothold, and asks the QP for
 torques. While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
+
+With ``gait = 'library'`` the same machine tracks the offline gait library: its step timing, foothold
+separation and CoM height set the planner's nominal settings, and each single-support tick's posture,
+CoM height, base attitude and swing path come from eco_mpc.controllers.walker.library_reference (see
+library_mode for the parts it replaces).
 """
 
 from __future__ import annotations
@@ -22,7 +27,9 @@ import numpy as np
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
 from eco_mpc.controllers.estimation import BaseStateEstimator, MomentumObserver, foot_force
+from eco_mpc.controllers.walker.blend import min_jerk as _min_jerk
 from eco_mpc.controllers.walker.config import WalkerConfig
+from eco_mpc.controllers.walker.library_mode import library_parts
 from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
@@ -43,13 +50,6 @@ def _other(side: str) -> str:
     return "l" if side == "r" else "r"
 
 
-def _min_jerk(u: float) -> tuple[float, float, float]:
-    """s(u), ds/du, d2s/du2 of 10u^3 - 15u^4 + 6u^5 on [0, 1]."""
-    u = min(max(u, 0.0), 1.0)
-    return (10 * u**3 - 15 * u**4 + 6 * u**5, 30 * u**2 - 60 * u**3 + 30 * u**4,
-            60 * u - 180 * u**2 + 120 * u**3)
-
-
 class MPCWalker:
     """Model-based walking controller for BRUCE (controller protocol: reset, step, config, stats)."""
 
@@ -59,16 +59,26 @@ class MPCWalker:
     def __init__(self, config: WalkerConfig | None = None, urdf_path=None):
         self.cfg = cfg = config or WalkerConfig()
         self.robot = PinocchioRobot(urdf_path)
-        self.wbc = WholeBodyController(self.robot, cfg.wbc)
+        # the library gait mode's reference source, planner, QP and swing settings (None: the DCM gait)
+        lib = self.library = library_parts(cfg)
+        self.wbc = WholeBodyController(self.robot, lib.wbc if lib else cfg.wbc)
         self.feedback = JointFeedback(cfg.feedback)
         self.estimator = BaseStateEstimator(self.robot, cfg.estimator)
         self.observer = MomentumObserver(self.robot, cfg.estimator.observer_gain)
         # the ablation that reads the simulator's state instead of the sensors says so
         self.privileged = self.estimator.oracle
-        self.planner = DCMStepPlanner(cfg.planner)
-        self.swing_curve = (BezierSwing if cfg.swing_curve == "bezier" else QuinticSwing)(cfg.swing)
-        self.omega = cfg.planner.omega
-        self.posture = bd.POSES[cfg.posture].copy()
+        self.planner = DCMStepPlanner(lib.planner if lib else cfg.planner)
+        if lib is not None:
+            self.swing_curve = lib.swing
+        else:
+            self.swing_curve = (BezierSwing if cfg.swing_curve == "bezier" else QuinticSwing)(cfg.swing)
+        self.omega = self.planner.config.omega
+        self.step_time, self.com_height = self.planner.config.step_time, self.planner.config.z_com
+        # the library gait stands taller than the start pose: it rises on both feet before the first step
+        self.rise_time = cfg.library.rise_time if lib else 0.0
+        self.speed_gain, self.speed_bias_max = (lib.speed_gain, lib.speed_bias_max) if lib else (
+            cfg.speed_gain, cfg.speed_bias_max)
+        self.posture = bd.POSES[cfg.posture].copy() if lib is None else lib.posture
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
@@ -113,7 +123,7 @@ class MPCWalker:
         self.speed_bias = np.zeros(2)
         self.heading_ref = 0.0
         self._tick = 0
-        self._t_last = state.t
+        self._t_last = self._t_reset = state.t
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
         self._observer_step = None
@@ -179,7 +189,7 @@ class MPCWalker:
         while no touchdown can be taken."""
         if self.mode != WALK:
             return False
-        t_open = self.t_step + self.cfg.touchdown_min_fraction * self.cfg.planner.step_time
+        t_open = self.t_step + self.cfg.touchdown_min_fraction * self.step_time
         if t < t_open - OBSERVER_LEAD_S:
             self._observer_step = None
             return False
@@ -239,7 +249,7 @@ class MPCWalker:
         return rot_z(yaw)
 
     def _double_stance_targets(self, com_xy, com_vel_xy, com_acc_xy) -> WBCTargets:
-        z = self._ground_z() + self.cfg.com_height
+        z = self._ground_z() + self.com_height
         return WBCTargets(
             contact=np.ones(4, dtype=bool),
             com=np.array([com_xy[0], com_xy[1], z]),
@@ -250,7 +260,7 @@ class MPCWalker:
     def _balance(self, state, t: float) -> WBCTargets:
         mid = 0.5 * (self.ankle["l"][:2] + self.ankle["r"][:2])
         mid = mid + rot_z(self._yaw_ref)[:2, :2] @ np.array([self.cfg.stand_com_offset_x, 0.0])
-        if self.walk_requested and not self.stop_requested:
+        if self.walk_requested and not self.stop_requested and t - self._t_reset >= self.rise_time:
             self._start_shift(t)
             return self._shift(state, t)
         return self._double_stance_targets(mid, np.zeros(2), np.zeros(2))
@@ -289,6 +299,8 @@ class MPCWalker:
         self.t_step = t
         self._com_at_step = self.com[:2].copy()
         self._replan(0.0)
+        if self.library is not None:
+            self.library.source.begin_step(self.command[0], stance, self.ankle[stance], self.heading)
         target = self._swing_target()
         self.swing_curve.start(t, self.ankle[self.swing], target, t + self.plan.step_duration, self.stance_z)
 
@@ -330,7 +342,7 @@ class MPCWalker:
     def _plan_command(self) -> tuple:
         cfg = self.cfg
         heading_error = math.remainder(self.heading_ref - self.heading, math.tau)
-        yaw_rate = self.command[2] + cfg.heading_gain * heading_error / cfg.planner.step_time
+        yaw_rate = self.command[2] + cfg.heading_gain * heading_error / self.step_time
         return (self.command[0] + self.speed_bias[0], self.command[1] + self.speed_bias[1], yaw_rate)
 
     def _update_speed_bias(self, t: float) -> None:
@@ -341,15 +353,14 @@ class MPCWalker:
         c, s = math.cos(self.heading), math.sin(self.heading)
         v_world = (self.com[:2] - self._com_at_step) / duration
         v_head = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
-        cfg = self.cfg
-        self.speed_bias = np.clip(self.speed_bias + cfg.speed_gain * (self.command[:2] - v_head),
-                                  -cfg.speed_bias_max, cfg.speed_bias_max)
+        self.speed_bias = np.clip(self.speed_bias + self.speed_gain * (self.command[:2] - v_head),
+                                  -self.speed_bias_max, self.speed_bias_max)
 
     def _walk(self, state, t: float) -> WBCTargets:
         cfg = self.cfg
         tau = t - self.t_step
         t_end = self.t_step + self.plan.step_duration
-        if tau >= cfg.touchdown_min_fraction * cfg.planner.step_time and self._landed(state, self.swing):
+        if tau >= cfg.touchdown_min_fraction * self.step_time and self._landed(state, self.swing):
             self._touchdown(state, t, forced=False)
             if self.mode != WALK:
                 return self._balance(state, t)
@@ -369,8 +380,8 @@ class MPCWalker:
         contact[_POINTS[self.stance]] = True
         yaw_swing = float(self.plan.headings[0])
         self._yaw_ref = 0.5 * (self.heading + yaw_swing)
-        z = self.stance_z - bd.SOLE_DEPTH + cfg.com_height
-        return WBCTargets(
+        z = self.stance_z - bd.SOLE_DEPTH + self.com_height
+        targets = WBCTargets(
             contact=contact,
             com=np.array([c_xy[0], c_xy[1], z]),
             com_vel=np.array([self.vcom[0], self.vcom[1], 0.0]),
@@ -379,6 +390,10 @@ class MPCWalker:
             base_ang_vel=np.array([0.0, 0.0, self.command[2]]),
             swing={self.swing: SwingTarget(pos, vel, acc, yaw_swing, 0.0)},
             com_xy_damped_only=True, posture=self.posture)
+        if self.library is None:
+            return targets
+        T = self.plan.step_duration
+        return self.library.source.apply(targets, tau / T, T, self.stance_z, self._yaw_ref)
 
     # ---- run directory ----------------------------------------------------------------------
     def save_plan(self, out_dir, trajectory=None) -> Path:
