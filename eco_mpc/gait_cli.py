@@ -4,7 +4,9 @@
   (progress lines on stdout, IPOPT's status at the end) and writes ``DIR/bruce_gait_v0.100.json``;
   exit code 4 when IPOPT did not converge (the file is still written, its status recorded).
 - ``eco-mpc gait show FILE`` plots a stride (two steps) of a gait: joint angles, torques, power, CoM and
-  base height, contact forces; it prints the gait's metrics and its check against Pinocchio.
+  base height, contact forces; it prints the gait's metrics and its check against Pinocchio. With
+  ``--viz`` it also replays the gait in meshcat (a loopback server that stops ``--hold`` s after the
+  replay), with ``--screenshot PNG`` it writes a headless Chromium shot of the replay instead.
 - ``eco-mpc gait list [DIR]`` tabulates a library (default: the one in the package).
 """
 
@@ -51,6 +53,13 @@ def add_gait_commands(sub) -> None:
     s.add_argument("path", metavar="FILE")
     s.add_argument("--out", default=None, help="PNG to write (default: FILE with .png)")
     s.add_argument("--no-check", action="store_true", help="skip the check against Pinocchio")
+    s.add_argument("--viz", action="store_true", help="also replay the gait in meshcat (served on 127.0.0.1)")
+    s.add_argument("--steps", type=int, default=4, help="steps replayed with --viz or --screenshot (default 4)")
+    s.add_argument("--hold", type=float, default=30.0,
+                   help="seconds the meshcat server stays up after the replay, for scrubbing (default 30)")
+    s.add_argument("--screenshot", default=None, metavar="PNG",
+                   help="write a headless Chromium screenshot of the replay's first frame (no waiting)")
+    s.add_argument("--port", type=int, default=None, help="meshcat web port (default: the first free from 7000)")
     s.set_defaults(func=cmd_show)
     lst = gsub.add_parser("list", help="the gaits of a library folder")
     lst.add_argument("path", nargs="?", default=None, metavar="DIR", help="default: the package's library")
@@ -169,6 +178,14 @@ def cmd_show(args) -> int:
 
     gait = Gait.load(args.path)
     out = check_file_out(args.out or Path(args.path).with_suffix(".png"), (".png",))
+    if args.screenshot:
+        check_file_out(args.screenshot, (".png",), "--screenshot")
+    if args.steps < 1:
+        raise ConfigError(f"--steps {args.steps} must be >= 1")
+    if args.hold < 0:
+        raise ConfigError(f"--hold {args.hold:g} s must be >= 0")
+    if args.port is not None and not (1024 <= args.port <= 65535):
+        raise ConfigError(f"--port {args.port} must be in [1024, 65535]")
     plot_gait(gait, out, title=Path(args.path).name)
     for k, v in gait.metrics.items():
         print(f"  {k:26s} {v:.5g}" if isinstance(v, float) else f"  {k:26s} {v}")
@@ -182,6 +199,26 @@ def cmd_show(args) -> int:
         for k, v in verify(gait).items():
             print(f"  check {k:20s} {v:.2e}")
     print(f"wrote {out}")
+    if args.viz or args.screenshot:
+        return _replay(gait, args)
+    return 0
+
+
+def _replay(gait, args) -> int:
+    from eco_mpc.viz.gait_replay import replay_gait
+    from eco_mpc.viz.screenshot import ScreenshotError
+    from eco_mpc.viz.server import ServerError
+
+    try:
+        replay_gait(gait, Path(args.path).name, steps=args.steps, hold_s=args.hold,
+                    screenshot_png=args.screenshot, port=args.port)
+    except (ServerError, ScreenshotError) as exc:
+        print(f"eco-mpc: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("eco-mpc gait show: stopped")
+    if args.screenshot:
+        print(f"wrote {args.screenshot}")
     return 0
 
 

@@ -294,3 +294,60 @@ def test_view_sweep_interactive_plays_cases_in_order_once_a_browser_connects(run
     assert lines[0].startswith("eco-mpc view: [1/2] a_first | push 20 N at 90 deg")
     assert lines[1].startswith("eco-mpc view: [2/2] b_second")
     assert "at x4" in lines[0]
+
+
+# ---- a gait file replayed (eco-mpc gait show --viz / --screenshot) ------------------------------
+GAIT_FILE = "planners/gait/library/bruce_gait_v0.100.json"
+
+
+def test_gait_run_holds_the_gaits_steps():
+    from eco_mpc.viz.gait_replay import gait_run
+    from planners.gait import Gait
+    from pathlib import Path
+
+    gait = Gait.load(Path(__file__).resolve().parents[2] / GAIT_FILE)
+    run = gait_run(gait, steps=2, rate_hz=100.0)
+    tr = run.trajectory
+    assert tr["t"][-1] == pytest.approx(np.floor(2 * gait.step_time * 100) / 100)
+    np.testing.assert_allclose(tr["q"][0, :10], gait.nodes["x"][0, 6:16], atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(tr["base_quat"], axis=1), 1.0, atol=1e-12)
+    # it walks forward one step length per step, and a foot is always down
+    k = int(round(gait.step_time * 100))
+    assert tr["base_pos"][k, 0] - tr["base_pos"][0, 0] == pytest.approx(gait.step_length, abs=2e-3)
+    assert tr["contact"].any(axis=1).all()
+    with pytest.raises(ValueError, match="steps"):
+        gait_run(gait, steps=0)
+
+
+@needs_chromium
+def test_gait_show_screenshot_draws_the_robot_and_its_server_stops(tmp_path, capsys):
+    from pathlib import Path
+
+    gait = Path(__file__).resolve().parents[2] / GAIT_FILE
+    import socket
+
+    with socket.socket() as sock:   # a free port for the replay's server
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    png = tmp_path / "gait.png"
+    rc = main(["gait", "show", str(gait), "--out", str(tmp_path / "plot.png"), "--no-check",
+               "--screenshot", str(png), "--port", str(port)])
+    assert rc == 0, capsys.readouterr().err
+    assert png.is_file() and (tmp_path / "plot.png").is_file()
+    orange, _ = colour_counts(png)
+    assert orange > 300  # the robot's thighs and forearms are in the picture
+    # the command has returned and its server with it: nothing listens on its port any more
+    assert not _listening(port)
+    assert f"wrote {png}" in capsys.readouterr().out
+
+
+def test_gait_show_replay_argument_errors(tmp_path, capsys):
+    from pathlib import Path
+
+    gait = Path(__file__).resolve().parents[2] / GAIT_FILE
+    assert main(["gait", "show", str(gait), "--out", str(tmp_path / "p.png"), "--no-check", "--viz",
+                 "--steps", "0"]) == 2
+    assert "--steps" in capsys.readouterr().err
+    assert main(["gait", "show", str(gait), "--out", str(tmp_path / "p.png"), "--no-check", "--viz",
+                 "--hold", "-1"]) == 2
+    assert "--hold" in capsys.readouterr().err
