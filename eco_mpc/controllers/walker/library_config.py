@@ -35,10 +35,10 @@ class LibraryTrackingConfig:
         exp(omega T) = 7 per step between footholds.
     com_z_weight: the QP's CoM height weight in library mode (WBCConfig.w_com_z, 100 by default;
         None keeps it): with the straight library knee a stiff height task amplifies the estimator's
-        height noise through a near-singular knee (measured at 0.1 m/s, seed 0: 2.47 W at 100,
-        2.19 W at 10).
-    step_time_margin: the planner's step-time bounds around the library's single-support time
-        T_ss: [T_ss - margin, T_ss + margin] (s).
+        height noise through a near-singular knee (measured at 0.1 m/s, seed 0, posture weight 1:
+        2.47 W at 100, 2.19 W at 10).
+    step_time_margin: the planner's step-time bounds around the nominal step time T:
+        [T - margin, T + margin] (s).
     select_by: 'step_length' (a step tracks the gait of the step length it takes at the library's
         cadence) or 'speed' (the gait of the commanded speed, whatever its step length).
     speed_gain, speed_bias_max: the walker's step-to-step speed feedback in library mode (see
@@ -71,7 +71,8 @@ class LibraryTrackingConfig:
     def __post_init__(self):
         o = "LibraryTrackingConfig"
         for name, lo, hi in (("posture_weight", 0.0, 1e6), ("stance_posture_weight", 0.0, 1e6),
-                             ("speed_gain", 0.0, 1.0), ("speed_bias_max", 0.0, 0.3), ("posture_kp", 0.0, 1e5), ("posture_kd", 0.0, 1e5),
+                             ("speed_gain", 0.0, 1.0), ("speed_bias_max", 0.0, 0.3), ("posture_kp", 0.0, 1e5),
+                             ("posture_kd", 0.0, 1e5),
                              ("foot_separation", 0.0, 0.3), ("com_height", 0.25, 0.45),
                              ("step_time", 0.15, 0.8), ("com_z_weight", 0.0, 1e6)):
             v = getattr(self, name)
