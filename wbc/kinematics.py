@@ -26,10 +26,10 @@ class WBCKinematics:
     """Pinocchio model copy (with contact frames) and data, updated once per tick by :meth:`update`.
 
     After an update: M (nv x nv, symmetric), h (bias forces), Ag (centroidal momentum matrix), hg,
-    dAg_v (= dA_g/dt v), com, vcom, base_rot (world from base) are read-only views of Pinocchio's
-    data, overwritten by the next update (copy what must outlive the tick); Jc (stacked contact
-    point Jacobians, world axes) and contact_drift are arrays of this object, contact_pos is
-    computed when read.
+    com, vcom, base_rot (world from base) are read-only views of Pinocchio's data, overwritten by
+    the next update (copy what must outlive the tick); dAg_v (= dA_g/dt v), Jc (stacked contact
+    point Jacobians, world axes) and contact_drift are arrays of this object, also overwritten by
+    the next update; contact_pos is computed when read.
     """
 
     def __init__(self, robot, contact_radius: float = bd.CONTACT_SPHERE_RADIUS):
@@ -56,7 +56,6 @@ class WBCKinematics:
         self._frame_ids = {}
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         self._local = pin.ReferenceFrame.LOCAL
-        self._zero_a = np.zeros(self.nv)
         self.q = pin.neutral(self.model)
         self.v = np.zeros(self.nv)
         # Pinocchio's own arrays, read in place (numpy views of the data's members: valid as long as
@@ -66,7 +65,9 @@ class WBCKinematics:
         self.h = data.nle
         self.Ag = data.Ag
         self.hg = data.hg.vector
-        self.dAg_v = data.dhg.vector
+        # dA_g/dt v: data.dAg (filled by computeAllTerms) times v, into this array each update
+        self.dAg_v = np.zeros(6)
+        self._dAg = data.dAg
         self.com = data.com[0]
         self.vcom = data.vcom[0]
         self.base_rot = data.oMi[1].rotation
@@ -103,9 +104,10 @@ class WBCKinematics:
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
         """Dynamics, centroidal map, Jacobians and zero-acceleration kinematics at (q, v).
 
-        Two Pinocchio passes: computeAllTerms gives M, h, the joint Jacobians, c, cdot, A_g, h_g and,
-        as a by-product of its bias forces, the joint accelerations at vdot = 0 that the frame drift
-        terms read; computeCentroidalMomentumTimeVariation at vdot = 0 gives dh_g/dt = dA_g v.
+        One Pinocchio pass: computeAllTerms gives M, h, the joint Jacobians, c, cdot, A_g, h_g,
+        dA_g/dt and, as a by-product of its bias forces, the joint accelerations at vdot = 0 that the
+        frame drift terms read. The momentum drift dh_g/dt at vdot = 0 is dA_g/dt v (a 6 x nv
+        product; computeCentroidalMomentumTimeVariation would redo the forward pass for it).
         """
         pin, model, data = self.pin, self.model, self.data
         self.q = q
@@ -118,8 +120,7 @@ class WBCKinematics:
             # M^T's strict lower triangle (M's upper one) into M^T's upper triangle
             flat = self.M.reshape(-1)
             flat[self._mirror_flat] = flat[self._lower_flat]
-        # same forward pass at vdot = 0 as above, so data.a keeps the drift accelerations
-        pin.computeCentroidalMomentumTimeVariation(model, data, q, v, self._zero_a)
+        np.matmul(self._dAg, v, out=self.dAg_v)
         pin.updateFramePlacements(model, data)
         lwa = self._lwa
         Jc, drift = self.Jc, self.contact_drift
