@@ -39,7 +39,10 @@ class WalkerConfig:
         LIP uses the same height, so omega = sqrt(g / com_height).
     shift_time: double-support weight shift onto the first stance foot before the first step (s).
     dcm_filter: low-pass on the measured DCM per 1 kHz tick, xi <- a xi + (1 - a) xi_meas.
-    replan_period: ticks between planner solves (2 = 500 Hz).
+    replan_period: ticks between planner solves (10 = 100 Hz). The DCM diverges with the time constant
+        1 / omega = 0.19 s, so 10 ms between solves is 5 % of it (an estimate error grows by
+        exp(0.05) - 1 = 5 % before the next solve) and a 0.28 s step is re-planned 28 times; the
+        swing curve is re-solved toward the new foothold at the same rate and sampled every tick.
     command_filter: per-step blend of the velocity command, v <- (1 - a) v + a v_cmd.
     touchdown_min_fraction: a swing foot contact ends the step only after this fraction of the
         nominal step time (s / s), so that lift-off scuffs are not taken for touchdowns.
@@ -65,7 +68,7 @@ class WalkerConfig:
     com_height: float = bd.VENDOR_WALKING_COM_HEIGHT
     shift_time: float = 0.5
     dcm_filter: float = 0.9
-    replan_period: int = 2
+    replan_period: int = 10
     command_filter: float = 0.5
     touchdown_min_fraction: float = 0.5
     late_touchdown_s: float = 0.08
