@@ -251,13 +251,15 @@ class MomentumObserver:
 
     since pdot = S^T tau + C^T v - g + tau_ext, r follows tau_ext = sum_feet J_foot^T f through a first-
     order lag of time constant 1 / K_o. It needs only velocities (no accelerations) and the measured
-    motor torques. Units: N m (joint rows), N and N m (base rows).
+    motor torques. With Mdot = C + C^T and h = C v + g, C^T v - g = Mdot v - h, and Mdot v dt is taken
+    as (M_j - M_{j-1}) v_j, the change of the model's M over the tick (first order in dt, as the sum
+    itself): the M and h the controller evaluated anyway, instead of a Coriolis-matrix pass a tick.
+    Units: N m (joint rows), N and N m (base rows).
     """
 
     def __init__(self, robot, gain: float = 100.0, dt: float = 0.001):
         self.pin = robot.pin
         self.model = robot.model
-        self.data = robot.model.createData()
         self.v_index = robot.v_index
         self.gain = gain
         self.dt = dt
@@ -265,6 +267,8 @@ class MomentumObserver:
         self._p0 = None
         # S^T tau: the measured joint torques in their velocity rows, zero on the base rows
         self._drive = np.zeros(robot.nv)
+        self._M_prev = np.zeros((robot.nv, robot.nv))
+        self._dM = np.zeros((robot.nv, robot.nv))
 
     def reset(self) -> None:
         self._p0 = None
@@ -272,16 +276,19 @@ class MomentumObserver:
 
     def update(self, q, v, M, h, tau_joints) -> np.ndarray:
         """One tick at (q, v) with the model's M and h = C v + g there and the measured joint torques
-        (16, model order); returns r (nv,)."""
+        (16, model order); returns r (nv,). ``M`` is read now (it may be a view the next model
+        evaluation overwrites); ``q`` enters through M and h."""
         p = M @ v
         if self._p0 is None:
             self._p0, self._integral = p.copy(), np.zeros_like(p)
+            self._M_prev[:] = M
             return self.r
-        C = self.pin.computeCoriolisMatrix(self.model, self.data, q, v)
         drive = self._drive
         drive[self.v_index] = tau_joints
-        # C^T v - g = C^T v + C v - h
-        self._integral += (drive + C.T @ v + C @ v - h + self.r) * self.dt
+        # (S^T tau - h + r) dt + Mdot v dt, with Mdot dt = M - M_prev
+        dM = np.subtract(M, self._M_prev, out=self._dM)
+        self._M_prev[:] = M
+        self._integral += (drive - h + self.r) * self.dt + dM @ v
         self.r = self.gain * (p - self._p0 - self._integral)
         return self.r
 

@@ -60,6 +60,47 @@ def test_the_filter_integrates_the_imu_between_leg_measurements():
     assert kf.base_vel[0] == pytest.approx(0.1, abs=2e-3)
 
 
+def test_the_momentum_observer_matches_its_coriolis_matrix_form():
+    """Along a swinging motion with torques, the observer (Mdot v dt from M's change over the tick)
+    follows De Luca's form with the Coriolis matrix, C^T v - g = C^T v + C v - h, to 1e-4 of |r|
+    (without the Mdot v term the two differ by 1e-3 of |r| here)."""
+    import pinocchio as pin
+
+    from models.pinocchio_robot import PinocchioRobot
+    from wbc.kinematics import WBCKinematics
+
+    robot = PinocchioRobot()
+    kin = WBCKinematics(robot)
+    model, data = robot.model, robot.model.createData()
+    rng = np.random.default_rng(3)
+    q0 = pin.neutral(model)
+    amp, freq = rng.uniform(-0.4, 0.4, model.nv), rng.uniform(1.0, 3.0, model.nv)
+    tau_amp = rng.uniform(-2.0, 2.0, 16)
+    observer, dt, gain = MomentumObserver(robot, gain=100.0), 0.001, 100.0
+    p0 = integral = None
+    worst = scale = 0.0
+    for k in range(600):
+        t = k * dt
+        q = pin.integrate(model, q0, amp * np.sin(freq * t))
+        v = amp * freq * np.cos(freq * t)  # the rate of the tangent coordinates, close to v for small motions
+        tau = tau_amp * np.sin(5.0 * t)
+        kin.update(q, v)
+        r = observer.update(q, v, kin.M, kin.h, tau).copy()
+        # the reference: the same sum with the Coriolis matrix
+        p = kin.M @ v
+        if p0 is None:
+            p0, integral, r_ref = p.copy(), np.zeros(model.nv), np.zeros(model.nv)
+            continue
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        drive = np.zeros(model.nv)
+        drive[robot.v_index] = tau
+        integral += (drive + C.T @ v + C @ v - kin.h + r_ref) * dt
+        r_ref = gain * (p - p0 - integral)
+        worst, scale = max(worst, float(np.abs(r - r_ref).max())), max(scale, float(np.abs(r_ref).max()))
+    assert scale > 1.0  # the motion and torques excite the observer
+    assert worst < 1e-4 * scale
+
+
 def test_the_momentum_observer_feels_the_weight_on_each_foot():
     """Standing still on the bench, the observer's foot forces (from the motor torques only) match
     the simulator's contact forces foot by foot, and their sum is the robot's weight."""
