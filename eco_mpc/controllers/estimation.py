@@ -88,32 +88,54 @@ class EstimatorConfig:
 
 
 class BaseKalmanFilter:
-    """The linear filter of the module docstring; :meth:`predict` then :meth:`correct` each tick."""
+    """The linear filter of the module docstring; :meth:`predict` then :meth:`correct` each tick.
+
+    The state (p, v, b per axis) and the shared 3 x 3 covariance are kept as Python floats: with
+    F = [[1, dt, -h], [0, 1, -dt], [0, 0, 1]] (h = dt^2 / 2) and H = [I2 0] each step is a few dozen
+    products, which cost less as float arithmetic than as a dozen calls on 3 x 3 arrays. ``x``,
+    ``P`` and ``anchors`` read them as new arrays.
+    """
 
     def __init__(self, config: EstimatorConfig, dt: float = 0.001):
         self.cfg = config
         self.dt = dt
-        self.x = np.zeros((3, 3))  # rows p, v, b; columns x, y, z
-        self.P = np.diag([1e-6, 1e-4, config.accel_bias_std ** 2])
-        self.anchors = np.zeros((4, 3))
+        self._h = 0.5 * dt * dt
+        self._x = [[0.0] * 3 for _ in range(3)]  # rows p, v, b; columns x, y, z
+        self._P = self._prior()
+        self._anchors = [[0.0] * 3 for _ in range(4)]
+        self._planted = [False] * 4
         self.planted = np.zeros(4, dtype=bool)
-        self.F = np.array([[1.0, dt, -0.5 * dt * dt], [0.0, 1.0, -dt], [0.0, 0.0, 1.0]])
-        self._FT = self.F.T
         qa, qb = config.accel_noise ** 2, config.accel_bias_walk ** 2
-        self.Q = np.array([[qa * dt**4 / 4, qa * dt**3 / 2, 0.0], [qa * dt**3 / 2, qa * dt * dt, 0.0],
-                           [0.0, 0.0, qb * dt]])
-        self._b = np.array([0.5 * dt * dt, dt, 0.0])
+        self._Q = ((qa * dt**4 / 4, qa * dt**3 / 2, 0.0), (qa * dt**3 / 2, qa * dt * dt, 0.0), (0.0, 0.0, qb * dt))
         self._r_pos = config.kin_pos_noise ** 2
         self._r_vel = config.kin_vel_noise ** 2
 
+    def _prior(self) -> list:
+        return [[1e-6, 0.0, 0.0], [0.0, 1e-4, 0.0], [0.0, 0.0, self.cfg.accel_bias_std ** 2]]
+
+    @property
+    def x(self) -> np.ndarray:
+        """(3, 3) rows p, v, b (a new array)."""
+        return np.array(self._x)
+
+    @property
+    def P(self) -> np.ndarray:
+        """(3, 3) covariance of (p, v, b), shared by the three axes (a new array)."""
+        return np.array(self._P)
+
+    @property
+    def anchors(self) -> np.ndarray:
+        """(4, 3) world positions of the points where they started to bear weight (a new array)."""
+        return np.array(self._anchors)
+
     def reset(self, base_pos, point_pos: np.ndarray, base_vel=None) -> None:
-        self.x[0] = base_pos
-        self.x[1] = 0.0 if base_vel is None else base_vel
-        self.x[2] = 0.0
+        self._x = [[float(c) for c in base_pos], [0.0] * 3 if base_vel is None else [float(c) for c in base_vel],
+                   [0.0] * 3]
         # the reset positions are the anchors of every point that bears weight from the start
-        self.anchors[:] = point_pos
+        self._anchors = np.asarray(point_pos, dtype=float).tolist()
+        self._planted = [True] * 4
         self.planted = np.ones(4, dtype=bool)
-        self.P = np.diag([1e-6, 1e-4, self.cfg.accel_bias_std ** 2])
+        self._P = self._prior()
 
     def update(self, acc_world: np.ndarray, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """One predict/correct step. ``rel_pos[k]`` = R r_k, ``point_vel[k]`` = R (J_k qdot + w x r_k),
@@ -121,45 +143,69 @@ class BaseKalmanFilter:
         self.predict(acc_world)
         self.correct(rel_pos, point_vel, planted)
 
-    def predict(self, acc_world: np.ndarray) -> None:
-        """x <- F x + [dt^2/2, dt, 0] a;  P <- F P F^T + Q."""
-        x = self.x
-        # b a^T as the broadcast product (np.outer's own, without its Python-level wrapper)
-        x[:] = self.F @ x + self._b[:, None] * acc_world
-        self.P = self.F @ self.P @ self._FT + self.Q
+    def predict(self, acc_world) -> None:
+        """x <- F x + [h, dt, 0] a, i.e. p <- p + dt v + h (a - b), v <- v + dt (a - b);
+        P <- F P F^T + Q."""
+        dt, h = self.dt, self._h
+        (p, v, b), acc = self._x, np.asarray(acc_world, dtype=float).tolist()
+        da = [acc[j] - b[j] for j in range(3)]
+        self._x = [[p[j] + dt * v[j] + h * da[j] for j in range(3)], [v[j] + dt * da[j] for j in range(3)], b]
+        # F P (rows), then (F P) F^T (columns), plus Q
+        P0, P1, P2 = self._P
+        FP = ([P0[j] + dt * P1[j] - h * P2[j] for j in range(3)], [P1[j] - dt * P2[j] for j in range(3)], P2)
+        self._P = [[r[0] + dt * r[1] - h * r[2] + q[0], r[1] - dt * r[2] + q[1], r[2] + q[2]]
+                   for r, q in zip(FP, self._Q)]
 
     def correct(self, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
         """Anchor the points that start to bear weight, then update with the planted points' mean
-        position and velocity measurements (H = [I2 0]; see :meth:`update` for the arguments)."""
-        x = self.x
+        position and velocity measurements (see :meth:`update` for the arguments).
+
+        The innovations are e_p = mean_k(a_k - R r_k) - p and e_v = -mean_k(point_vel_k) - v over the
+        n planted points; with S = H P H^T + R = [[a, b], [b, d]] (a = P00 + r_pos / n, b = P01,
+        d = P11 + r_vel / n), K = P H^T S^-1 has rows K_i = (P_i0 d - P_i1 b, P_i1 a - P_i0 b) / (a d - b^2),
+        and x_i <- x_i + K_i0 e_p + K_i1 e_v (per axis), P_ij <- P_ij - K_i0 P_0j - K_i1 P_1j.
+        """
         flags = planted.tolist()
-        was = self.planted.tolist()
+        rel = rel_pos.tolist()
+        p, v, b_row = self._x
+        anchors, was = self._anchors, self._planted
         for k in range(4):
             if flags[k] and not was[k]:
-                self.anchors[k] = x[0] + rel_pos[k]
+                r = rel[k]
+                anchors[k] = [p[0] + r[0], p[1] + r[1], p[2] + r[2]]
+        self._planted = flags
         self.planted = planted
         n = sum(flags)
         if n == 0:
             return
-        w = planted * (1.0 / n)  # the mean over the planted points as one product
-        e = np.array([w @ (self.anchors - rel_pos), -(w @ point_vel)]) - x[:2]
-        P = self.P
-        # S = H P H^T + R (2 x 2) inverted in closed form; K = P H^T S^-1 (3 x 2)
-        (p00, p01, _), (_, p11, _), _ = P.tolist()
-        a, b, d = p00 + self._r_pos / n, p01, p11 + self._r_vel / n
-        det = a * d - b * b
-        s_inv = np.array([[d, -b], [-b, a]]) / det
-        K = P[:, :2] @ s_inv
-        x += K @ e
-        self.P = P - K @ P[:2]
+        vel = point_vel.tolist()
+        sp, sv = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+        for k in range(4):
+            if flags[k]:
+                a_k, r_k, u_k = anchors[k], rel[k], vel[k]
+                for j in range(3):
+                    sp[j] += a_k[j] - r_k[j]
+                    sv[j] += u_k[j]
+        inv_n = 1.0 / n
+        e_p = [sp[j] * inv_n - p[j] for j in range(3)]
+        e_v = [-sv[j] * inv_n - v[j] for j in range(3)]
+        P = self._P
+        P0, P1 = P[0], P[1]
+        a = P0[0] + self._r_pos * inv_n
+        b = P0[1]
+        d = P1[1] + self._r_vel * inv_n
+        inv_det = 1.0 / (a * d - b * b)
+        K = [((r[0] * d - r[1] * b) * inv_det, (r[1] * a - r[0] * b) * inv_det) for r in P]
+        self._x = [[xi[j] + k0 * e_p[j] + k1 * e_v[j] for j in range(3)] for xi, (k0, k1) in zip((p, v, b_row), K)]
+        self._P = [[r[j] - k0 * P0[j] - k1 * P1[j] for j in range(3)] for r, (k0, k1) in zip(P, K)]
 
     @property
     def base_pos(self) -> np.ndarray:
-        return self.x[0].copy()
+        return np.array(self._x[0])
 
     @property
     def base_vel(self) -> np.ndarray:
-        return self.x[1].copy()
+        return np.array(self._x[1])
 
 
 class BaseStateEstimator:
@@ -210,7 +256,7 @@ class BaseStateEstimator:
         J_c v - v_base (world axes)."""
         if self.oracle:
             return
-        rel = kin.contact_pos - self.kf.x[0]
+        rel = kin.contact_pos - self.kf.base_pos
         point_vel = (kin.Jc @ v).reshape(-1, 3) - self._v_world
         self.kf.correct(rel, point_vel, self.planted_points(rel, stance))
 
@@ -228,10 +274,10 @@ class BaseStateEstimator:
 
     def _configuration(self, sensors, quat=None):
         self.quat = np.asarray(sensors.imu_quat, dtype=float)
-        self._v_world = self.kf.x[1].copy()
+        self._v_world = self.kf.base_vel
         if quat is None:
             quat = self.robot.unit_quaternion(sensors.imu_quat)
-        return self.robot.configuration_at(quat, self.kf.x[0], sensors.q, self._v_world, sensors.imu_gyro,
+        return self.robot.configuration_at(quat, self.kf.base_pos, sensors.q, self._v_world, sensors.imu_gyro,
                                            sensors.qdot)
 
     def estimate(self) -> dict:
@@ -240,7 +286,8 @@ class BaseStateEstimator:
             t = self._truth
             return {"estimator": "oracle", "base_pos": t.base_pos, "base_lin_vel": t.base_lin_vel,
                     "base_quat": t.base_quat}
-        return {"estimator": "kalman", "base_pos": self.kf.x[0], "base_lin_vel": self.kf.x[1], "base_quat": self.quat}
+        return {"estimator": "kalman", "base_pos": self.kf.base_pos, "base_lin_vel": self.kf.base_vel,
+                "base_quat": self.quat}
 
 
 class MomentumObserver:
