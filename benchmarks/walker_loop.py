@@ -3,17 +3,18 @@
 One seeded walk on the MuJoCo bench (the loop of ``eco-mpc walk``, without recording), then:
   whole loop: real-time factor = simulated seconds / wall seconds of run_controller;
   controller tick: MPCWalker.step (estimation, planning, swing curve, WBC, command), median and p99;
-  WBC tick: WholeBodyController.solve (model update, assembly, QP, torques), median and p99;
+  WBC tick: WholeBodyController.solve (assembly, QP, torques), median and p99, and how many ticks ran
+    it (the walker solves the QP every WalkerConfig.wbc_period ticks and holds its torques between);
   QP solve: the back end's solve call alone, median and p99;
   planner solve: DCMStepPlanner.solve calls that ran the QP, median;
   simulator step: Simulator.step (actuator model, MuJoCo step, state read-out), median, timed on a
     replay of the run's own commands on a fresh simulator (the same states: the plant is deterministic);
   per tick: the loop's CPU time per 1 ms tick, and how its wall time divides (shares of the mean
     tick, which add up; shares rather than times, since on a shared machine the wall-clock means
-    carry the other processes' time): the controller tick (its WBC tick, of which the QP; the
-    planner's solves spread over every tick; the rest: estimation, kinematics, swing curve, targets,
-    command) and the loop outside the controller (simulator step, sensor model, meters, fall rule,
-    runner).
+    carry the other processes' time): the controller tick (its WBC solves, of which the QP, and the
+    planner's solves, each spread over every tick; the rest: estimation, kinematics, swing curve,
+    targets, command) and the loop outside the controller (simulator step, sensor model, meters,
+    fall rule, runner).
 Times are wall-clock (time.perf_counter) in microseconds. On a shared machine they move by tens of
 percent with the load, which is printed with them: compare figures from one session, back to back.
 """
@@ -79,11 +80,14 @@ def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: st
     n_ticks = max(walker.tick_timer.count, 1)
     loop_us = s["wall_time_s"] * 1e6 / n_ticks
     ctrl_mean = walker.tick_timer.mean_us()
+    # the QP runs on some ticks only (WalkerConfig.wbc_period): its time spread over every tick
+    per_tick = {name: timer.mean_us() * timer.count / n_ticks
+                for name, timer in (("wbc", walker.wbc.step_timer), ("qp", walker.wbc.solve_timer))}
     return {
-        "tick_mean_us": loop_us, "controller_mean_us": ctrl_mean, "wbc_mean_us": walker.wbc.step_timer.mean_us(),
-        "qp_mean_us": walker.wbc.solve_timer.mean_us(),
+        "tick_mean_us": loop_us, "controller_mean_us": ctrl_mean, "wbc_mean_us": per_tick["wbc"],
+        "qp_mean_us": per_tick["qp"], "wbc_solves": walker.wbc.step_timer.count,
         "planner_per_tick_us": float(np.sum(planner_us)) / n_ticks, "outside_controller_us": loop_us - ctrl_mean,
-        "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
+        "steps_ticks": n_ticks, "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"], "real_time_factor": s["real_time_factor"],
         "cpu_time_s": cpu, "cpu_real_time_factor": s["sim_time_s"] / cpu if cpu > 0 else float("nan"),
         "fell": s["fell"], "steps": s["controller_stats"]["steps"], "qp_failures": s["controller_stats"]["qp_failures"],
         "estimation": s["estimation"],
@@ -115,7 +119,8 @@ def main(argv=None) -> None:
           f"({r['sim_time_s']:.2f} s simulated in {r['wall_time_s']:.2f} s wall; {r['steps']} steps, "
           f"fell {r['fell']}, QP failures {r['qp_failures']})")
     print(f"  controller tick  median {r['controller_median_us']:7.1f} us   p99 {r['controller_p99_us']:7.1f} us")
-    print(f"  WBC tick         median {r['wbc_median_us']:7.1f} us   p99 {r['wbc_p99_us']:7.1f} us")
+    print(f"  WBC tick         median {r['wbc_median_us']:7.1f} us   p99 {r['wbc_p99_us']:7.1f} us   "
+          f"({r['wbc_solves']} solves in {r['steps_ticks']} ticks)")
     print(f"  QP solve         median {r['qp_median_us']:7.1f} us   p99 {r['qp_p99_us']:7.1f} us")
     print(f"  planner solve    median {r['planner_median_us']:7.1f} us   ({r['planner_solves']} solves)")
     print(f"  simulator step   median {r['sim_median_us']:7.1f} us   (replay of the run's commands)")

@@ -37,7 +37,7 @@ UNITS: dict[str, dict[str, str]] = {
                        "arm_pose": "rad", "arm_torque_limit": "N m"},
     "StandConfig": {"kp": _GAIN_KP, "kd": _GAIN_KD},
     "WalkerConfig": {"com_height": "m", "shift_time": "s", "replan_period": "ticks (1 ms)",
-                     "speed_bias_max": "m/s", "stand_com_offset_x": "m", "*": "1"},
+                     "wbc_period": "ticks (1 ms)", "speed_bias_max": "m/s", "stand_com_offset_x": "m", "*": "1"},
     "StepPlannerConfig": {"z_com": "m", "gravity": "m/s^2", "step_time": "s", "step_time_min": "s",
                           "step_time_max": "s", "foot_separation": "m", "reach_x": "m", "lateral_min": "m",
                           "lateral_max": "m", "max_step_yaw": "rad", "freeze_time": "s", "*": "1"},

@@ -43,6 +43,12 @@ class WalkerConfig:
         1 / omega = 0.19 s, so 10 ms between solves is 5 % of it (an estimate error grows by
         exp(0.05) - 1 = 5 % before the next solve) and a 0.28 s step is re-planned 28 times; the
         swing curve is re-solved toward the new foothold at the same rate and sampled every tick.
+    wbc_period: ticks between whole-body QP solves (2 = 500 Hz, the vendor controller's QP rate; 1 =
+        every tick); the QP's torques are held in between, and a change of the contact phase (a
+        touchdown, a lift-off) is solved on its own tick. The estimator, the contact observer and the
+        state machine run every tick. A 2 ms hold is 1 % of the DCM time constant and short against
+        the 0.28 s step; 20 s at 0.1 and 0.2 m/s (seed 0): 2.32 and 3.51 W, against 2.31 and 3.50 W
+        with the QP every tick.
     command_filter: per-step blend of the velocity command, v <- (1 - a) v + a v_cmd.
     touchdown_min_fraction: a swing foot contact ends the step only after this fraction of the
         nominal step time (s / s), so that lift-off scuffs are not taken for touchdowns.
@@ -69,6 +75,7 @@ class WalkerConfig:
     shift_time: float = 0.5
     dcm_filter: float = 0.9
     replan_period: int = 10
+    wbc_period: int = 2
     command_filter: float = 0.5
     touchdown_min_fraction: float = 0.5
     late_touchdown_s: float = 0.08
@@ -86,6 +93,7 @@ class WalkerConfig:
         _in(o, "shift_time", self.shift_time, 0.05, 3.0)
         _in(o, "dcm_filter", self.dcm_filter, 0.0, 0.99)
         _in(o, "replan_period", self.replan_period, 1, 100)
+        _in(o, "wbc_period", self.wbc_period, 1, 10)
         _in(o, "command_filter", self.command_filter, 0.01, 1.0)
         _in(o, "touchdown_min_fraction", self.touchdown_min_fraction, 0.0, 1.0)
         _in(o, "late_touchdown_s", self.late_touchdown_s, 0.0, 0.5)

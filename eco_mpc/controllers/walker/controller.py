@@ -6,7 +6,7 @@ floating base with :class:`eco_mpc.controllers.estimation.BaseStateEstimator` (I
 kinematics in a Kalman filter; stance from the gait phase, touchdown from the estimated foot force),
 then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans the next footholds and the current step's duration every
 ``replan_period`` ticks, re-solves the swing curve toward the moving foothold, and asks the QP for
-torques. While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
+torques every ``wbc_period`` ticks and on each change of the contact phase (holding them between). While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
 """
 
@@ -119,6 +119,8 @@ class MPCWalker:
         self.speed_bias = np.zeros(2)
         self.heading_ref = 0.0
         self._tick = 0
+        self._sol = None
+        self._wbc_contact = None
         self._t_last = state.t
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
@@ -251,8 +253,13 @@ class MPCWalker:
             targets = self._shift(state, t)
         else:
             targets = self._walk(state, t)
-        sol = self.wbc.solve(q, v, targets)
-        cmd = wbc_command(sol, state.q, state.qdot, self.feedback)
+        # the QP runs every wbc_period ticks and on a change of the contact phase; between solves
+        # its torques are held (the joint feedback, if on, still follows every tick)
+        contact = targets.contact.tolist()
+        if self._sol is None or self._tick % self.cfg.wbc_period == 0 or contact != self._wbc_contact:
+            self._sol = self.wbc.solve(q, v, targets)
+            self._wbc_contact = contact
+        cmd = wbc_command(self._sol, state.q, state.qdot, self.feedback)
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
         return cmd

@@ -62,6 +62,41 @@ def test_a_seeded_walk_is_reproducible_in_one_process():
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
+def test_the_qp_runs_every_wbc_period_ticks_and_on_contact_changes():
+    """With wbc_period = 2 the QP solves on every other tick and on each tick the contact phase
+    changes; between solves the command repeats the last solve's torques."""
+    from eco_mpc.simulator import Simulator
+    from eco_mpc.registry import start_pose
+
+    walker = MPCWalker(WalkerConfig(wbc_period=2))
+    sim = Simulator()
+    sim.reset(start_pose(walker), 0)
+    sensors = sim.sense()
+    walker.reset(sensors)
+    walker.set_command(0.1)
+    solves_before, expected, changes = walker.wbc.solve_count, 0, 0
+    prev_contact, prev_tau = None, None
+    for k in range(1500):
+        tick = walker._tick
+        cmd = walker.step(sensors, sensors.t)
+        contact = walker._wbc_contact
+        solved = walker.wbc.solve_count > solves_before + expected
+        should = tick % 2 == 0 or contact != prev_contact
+        assert solved == should, k
+        if solved:
+            expected += 1
+            changes += tick % 2 == 1
+        else:
+            np.testing.assert_array_equal(cmd.tau_ff, prev_tau)
+        prev_contact, prev_tau = contact, cmd.tau_ff.copy()
+        sim.step(cmd)
+        sensors = sim.sense()
+    assert walker.steps >= 3 and changes >= 1  # it walked, and some phase changes fell on odd ticks
+    assert walker.wbc.solve_count - solves_before == expected
+    with pytest.raises(ValueError, match="wbc_period"):
+        WalkerConfig(wbc_period=0)
+
+
 def test_config_is_validated():
     with pytest.raises(ValueError, match="com_height"):
         WalkerConfig(com_height=1.0)
