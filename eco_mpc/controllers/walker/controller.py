@@ -6,7 +6,8 @@ floating base with :class:`eco_mpc.controllers.estimation.BaseStateEstimator` (I
 kinematics in a Kalman filter; stance from the gait phase, touchdown from the estimated foot force),
 then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans the next footholds and the current step's duration every
 ``replan_period`` ticks, re-solves the swing curve toward the moving foothold, and asks the QP for
-torques every ``wbc_period`` ticks and on each change of the contact phase (holding them between). While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
+torques every ``wbc_period`` ticks and on each change of the contact phase (holding them between).
+While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
 """
 
