@@ -37,7 +37,7 @@ UNITS: dict[str, dict[str, str]] = {
                        "arm_pose": "rad", "arm_torque_limit": "N m"},
     "StandConfig": {"kp": _GAIN_KP, "kd": _GAIN_KD},
     "WalkerConfig": {"com_height": "m", "shift_time": "s", "replan_period": "ticks (1 ms)",
-                     "speed_bias_max": "m/s", "stand_com_offset_x": "m", "*": "1"},
+                     "wbc_period": "ticks (1 ms)", "speed_bias_max": "m/s", "stand_com_offset_x": "m", "*": "1"},
     "LibraryTrackingConfig": {"directory": "", "posture_weight": "1", "stance_posture_weight": "1",
                               "com_z_weight": "1", "posture_kp": _TASK_KP, "posture_kd": _TASK_KD,
                               "foot_separation": "m", "com_height": "m", "step_time": "s",
