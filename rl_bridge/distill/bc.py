@@ -2,10 +2,11 @@
 
 The student is :class:`rl_bridge.networks.ActorCritic` at the ECO sizes (actor 600 -> 512 -> 256 ->
 128 -> 10, ELU); only its actor is trained here, on the mean squared error between its mean action
-and the label. The critic and cost critic are left at their initialisation for the RL stage (its
-critic warm-up), and the action std is set to ``init_std``. Checkpoints follow the rsl_rl / ECO
-layout (``model_state_dict`` with ``actor.*``, ``critic.*``, ``cost_critic.*``, ``std``, plus
-``architecture``), so :func:`rl_bridge.policies.load_policy` and the bench's PolicyController run them.
+and the label (per joint weighted, :func:`loss_weights`). The critic and cost critic are left at
+their initialisation for the RL stage (its critic warm-up), and the action std is set to
+``init_std``. Checkpoints follow the rsl_rl / ECO layout (``model_state_dict`` with ``actor.*``,
+``critic.*``, ``cost_critic.*``, ``std``, plus ``architecture``), so
+:func:`rl_bridge.policies.load_policy` and the bench's PolicyController run them.
 """
 
 from __future__ import annotations
@@ -21,6 +22,25 @@ from rl_bridge.networks import ActorCritic
 from rl_bridge.observations import ECO_SPEC
 
 NUM_CRITIC_OBS = 195  # the training env's critic input (3 frames x 65)
+LOSS_WEIGHTINGS = ("action", "torque")
+
+
+def loss_weights(kind: str) -> np.ndarray:
+    """Per-joint weights (10, mean 1) of the squared action error.
+
+    'action': equal. 'torque': (Kp_j * 0.25)^2, so that the loss is the squared error of the PD
+    torque an action error causes (one action unit moves the target 0.25 rad, Kp_j N m/rad): the
+    ankle (Kp 1.5) counts 44 times less than the hip pitch and knee (Kp 10), whose labels the bench
+    cannot afford to miss by as much.
+    """
+    if kind not in LOSS_WEIGHTINGS:
+        raise ValueError(f"loss weighting {kind!r}: choose from {LOSS_WEIGHTINGS}")
+    if kind == "action":
+        return np.ones(10)
+    from rl_bridge.distill.labels import eco_gains
+
+    w = (eco_gains()[0] * 0.25) ** 2
+    return w / w.mean()
 
 
 @dataclass(frozen=True)
@@ -33,8 +53,11 @@ class BCConfig:
     actor_hidden: tuple[int, ...] = (512, 256, 128)
     critic_hidden: tuple[int, ...] = (768, 256, 128)
     seed: int = 0
+    loss_weighting: str = "action"
 
     def __post_init__(self):
+        if self.loss_weighting not in LOSS_WEIGHTINGS:
+            raise ValueError(f"BCConfig.loss_weighting={self.loss_weighting!r}: choose from {LOSS_WEIGHTINGS}")
         if not (0.0 < self.learning_rate <= 1.0):
             raise ValueError(f"BCConfig.learning_rate={self.learning_rate} is outside (0, 1]")
         if not (1 <= self.batch_size <= 1 << 16):
@@ -54,6 +77,7 @@ class BCTrainer:
         self.optimizer = torch.optim.Adam(self.net.actor.parameters(), lr=cfg.learning_rate)
         self.steps = 0
         self.losses: list[float] = []
+        self._weights = torch.as_tensor(loss_weights(cfg.loss_weighting), dtype=torch.float32)
 
     def train(self, sampler, steps: int, log_every: int = 100) -> list[float]:
         """``steps`` gradient steps on batches of ``sampler.sample``; returns the mean loss of each
@@ -63,7 +87,7 @@ class BCTrainer:
         for _ in range(int(steps)):
             obs, label, _ = sampler.sample(self.cfg.batch_size)
             pred = self.net.actor(torch.as_tensor(obs))
-            loss = torch.mean((pred - torch.as_tensor(label)) ** 2)
+            loss = torch.mean(self._weights * (pred - torch.as_tensor(label)) ** 2)
             self.optimizer.zero_grad()
             loss.backward()
             self.optimizer.step()

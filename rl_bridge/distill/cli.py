@@ -53,6 +53,14 @@ def add_distill_command(subparsers) -> None:
     p.add_argument("--no-randomize", action="store_true", help="no Table II draws, no observation noise")
     p.add_argument("--no-disturbances", action="store_true", help="no pushes and velocity kicks")
     p.add_argument("--swing-apex", type=float, default=d.swing_apex_m, help="the teacher's swing clearance, m")
+    p.add_argument("--teacher-channel", choices=("torque", "eco_pd"), default=d.teacher_channel,
+                   help="how the teacher drives when it acts: torque (its own torques every tick, labels fitted "
+                        "over each hold) or eco_pd (its hold action through ECO's PD, as the student acts)")
+    p.add_argument("--teacher-noise", type=float, default=d.teacher_noise,
+                   help="eco_pd only: std of Gaussian noise on the teacher's executed action (DART), action units")
+    p.add_argument("--loss-weighting", choices=("action", "torque"), default=d.loss_weighting,
+                   help="per-joint weights of the cloning loss: action (equal) or torque ((Kp * 0.25)^2, the "
+                        "squared torque error)")
     p.add_argument("--workers", type=int, default=d.workers, help="collection processes (0: in this process)")
     p.add_argument("--eval-s", type=float, default=d.eval_s, help="bench check of the final student, s (0: none)")
     p.add_argument("--seed", type=int, default=d.seed)
@@ -67,7 +75,8 @@ def config_from_args(args) -> DistillConfig:
                          mirror_fraction=args.mirror_fraction, episode_s=args.episode_s, vx=args.vx, vy=args.vy,
                          yaw_rate=args.yaw_rate, randomize=not args.no_randomize,
                          randomization_scale=args.randomization_scale, disturbances=not args.no_disturbances,
-                         swing_apex_m=args.swing_apex, workers=args.workers, eval_s=args.eval_s, seed=args.seed)
+                         swing_apex_m=args.swing_apex, teacher_channel=args.teacher_channel,
+                         teacher_noise=args.teacher_noise, loss_weighting=args.loss_weighting, workers=args.workers, eval_s=args.eval_s, seed=args.seed)
 
 
 def cmd_distill(args) -> int:

@@ -41,6 +41,17 @@ def teacher_leg_torques(command: ActuatorCommand, q: np.ndarray, qdot: np.ndarra
     return tau[:N_LEG]
 
 
+def _gains_and_pose(kp, kd, q0, owner: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Kp, Kd, leg q0), ECO's where None; every Kp must be positive (the labels divide by it)."""
+    kp_d, kd_d = eco_gains()
+    kp = kp_d if kp is None else np.asarray(kp, dtype=float)
+    kd = kd_d if kd is None else np.asarray(kd, dtype=float)
+    q0 = bd.POSES["eco_default"][:N_LEG] if q0 is None else np.asarray(q0, dtype=float)[:N_LEG]
+    if np.any(kp <= 0):
+        raise ValueError(f"{owner}: every Kp must be > 0")
+    return kp, kd, q0
+
+
 def fit_eco_action(q: np.ndarray, qdot: np.ndarray, tau: np.ndarray, kp: np.ndarray | None = None,
                    kd: np.ndarray | None = None, q0: np.ndarray | None = None, action_scale: float = 0.25,
                    action_clip: float = 18.0) -> tuple[np.ndarray, float]:
@@ -54,14 +65,37 @@ def fit_eco_action(q: np.ndarray, qdot: np.ndarray, tau: np.ndarray, kp: np.ndar
     if not (q.shape == qdot.shape == tau.shape) or q.shape[0] < 1:
         raise ValueError(f"fit_eco_action: q, qdot, tau must be (K, {N_LEG}) with K >= 1, got "
                          f"{q.shape}, {qdot.shape}, {tau.shape}")
-    kp_d, kd_d = eco_gains()
-    kp = kp_d if kp is None else np.asarray(kp, dtype=float)
-    kd = kd_d if kd is None else np.asarray(kd, dtype=float)
-    q0 = bd.POSES["eco_default"][:N_LEG] if q0 is None else np.asarray(q0, dtype=float)[:N_LEG]
-    if np.any(kp <= 0):
-        raise ValueError("fit_eco_action: every Kp must be > 0")
+    kp, kd, q0 = _gains_and_pose(kp, kd, q0, "fit_eco_action")
     q_star = np.mean(q + (tau + kd * qdot) / kp, axis=0)
     action = np.clip((q_star - q0) / action_scale, -action_clip, action_clip)
     q_target = q0 + action_scale * action
     reproduced = kp * (q_target - q) - kd * qdot
     return action, float(np.sqrt(np.mean((reproduced - tau) ** 2)))
+
+
+#: the mean of tick k's offset k dt over a 10-tick hold at 1 kHz, (K - 1) / 2 * dt
+HOLD_LEAD_S = 0.0045
+
+
+def hold_action(q: np.ndarray, qdot: np.ndarray, tau: np.ndarray, kp: np.ndarray | None = None,
+                kd: np.ndarray | None = None, q0: np.ndarray | None = None, action_scale: float = 0.25,
+                action_clip: float = 18.0, lead_s: float = HOLD_LEAD_S) -> np.ndarray:
+    """The ECO action (10,) for a hold that starts at leg state (q, qdot) (10 each) with the teacher
+    asking for ``tau`` (10) there: causal, from the hold's first tick alone.
+
+    It is :func:`fit_eco_action` with the hold's states predicted to first order, q_k = q + k dt qdot,
+    qdot_k = qdot and tau_k = tau:
+
+        q*_j = q_j + lead_s qdot_j + (tau_j + Kd_j qdot_j) / Kp_j,     lead_s = mean_k k dt,
+
+    so the PD's torque over the hold, Kp (q* - q_k) - Kd qdot_k, is centred on the teacher's torque
+    instead of starting on it and decaying by Kp qdot dt per tick. Measured on the bench at 0.1 and
+    0.2 m/s (no randomization): the walker acting through ECO's PD with this action walks 10 s; with
+    the plain first-tick target (lead 0) it falls within 4.3 s at 0.1 m/s.
+    """
+    q, qdot, tau = (np.asarray(x, dtype=float).reshape(N_LEG) for x in (q, qdot, tau))
+    kp, kd, q0 = _gains_and_pose(kp, kd, q0, "hold_action")
+    if not (0.0 <= lead_s <= 0.1):
+        raise ValueError(f"hold_action: lead_s={lead_s} is outside [0, 0.1] s")
+    q_star = q + lead_s * qdot + (tau + kd * qdot) / kp
+    return np.clip((q_star - q0) / action_scale, -action_clip, action_clip)

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from rl_bridge.distill.dataset import MixtureSampler, ShardWriter, load_dataset, write_json
-from rl_bridge.distill.teacher import TeacherConfig
+from rl_bridge.distill.teacher import TEACHER_CHANNELS, TeacherConfig
 from rl_bridge.env.config import RandomizationConfig, check_range_pair, fixed_randomization
 
 TEACHERS = ("mpc",)
@@ -82,6 +82,9 @@ class DistillConfig:
     randomization_scale: float = 0.5
     disturbances: bool = True
     swing_apex_m: float = 0.03
+    teacher_channel: str = "torque"
+    teacher_noise: float = 0.0
+    loss_weighting: str = "action"
     workers: int = 2
     episodes_per_task: int = 2
     save_every: int = 500
@@ -106,6 +109,12 @@ class DistillConfig:
                 raise ValueError(f"DistillConfig.{name}={getattr(self, name)} is outside [0, 1]")
         if not (0.1 <= self.episode_s <= 60.0):
             raise ValueError(f"DistillConfig.episode_s={self.episode_s} is outside [0.1, 60]")
+        if self.teacher_channel not in TEACHER_CHANNELS:
+            raise ValueError(f"DistillConfig.teacher_channel={self.teacher_channel!r}: channels are {TEACHER_CHANNELS}")
+        if not (0.0 <= self.teacher_noise <= 5.0):
+            raise ValueError(f"DistillConfig.teacher_noise={self.teacher_noise} is outside [0, 5]")
+        if self.teacher_noise > 0 and self.teacher_channel != "eco_pd":
+            raise ValueError("DistillConfig.teacher_noise needs teacher_channel='eco_pd'")
         if not (0.0 <= self.randomization_scale <= 1.0):
             raise ValueError(f"DistillConfig.randomization_scale={self.randomization_scale} is outside [0, 1]")
         object.__setattr__(self, "vx", check_range_pair("DistillConfig.vx", self.vx, -0.3, 0.3))
@@ -118,7 +127,7 @@ class DistillConfig:
         from rl_bridge.distill.bc import BCConfig
 
         return BCConfig(learning_rate=self.learning_rate, batch_size=self.batch_size, actor_hidden=self.actor_hidden,
-                        seed=self.seed)
+                        seed=self.seed, loss_weighting=self.loss_weighting)
 
     def teacher_config(self) -> TeacherConfig:
         return TeacherConfig(swing_apex_m=self.swing_apex_m)
@@ -143,7 +152,8 @@ def episode_specs(cfg: DistillConfig, stage: int, first: int, count: int, beta: 
         rng = np.random.default_rng(seed)
         command = (float(rng.uniform(*cfg.vx)), float(rng.uniform(*cfg.vy)), float(rng.uniform(*cfg.yaw_rate)))
         specs.append(EpisodeSpec(seed=seed, command=command, duration_s=cfg.episode_s, randomize=cfg.randomize,
-                                 disturbances=cfg.disturbances, beta=beta, student=student))
+                                 disturbances=cfg.disturbances, beta=beta, student=student,
+                                 teacher_channel=cfg.teacher_channel, teacher_noise=cfg.teacher_noise))
     return specs
 
 
@@ -220,7 +230,8 @@ def train_stage(cfg: DistillConfig, out: Path, name: str, rounds: int, steps: in
 
     from rl_bridge.distill.bc import BCTrainer
 
-    torch.set_num_threads(max(1, min(2, os.cpu_count() or 1)))
+    # one thread: the machine is shared, and the collection processes want the other core
+    torch.set_num_threads(1)
     path = out / f"{name}.pt"
     trainer = BCTrainer(cfg.bc_config())
     done = 0
@@ -264,7 +275,8 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     cfg_path, prog_path = out / "config.json", out / "progress.json"
     if cfg_path.exists():
-        old = json.loads(cfg_path.read_text())
+        # a setting added after the run was written reads as its default there
+        old = {**DistillConfig().to_json(), **json.loads(cfg_path.read_text())}
         changed = sorted(k for k in set(old) | set(cfg.to_json()) if old.get(k) != cfg.to_json().get(k))
         refused = [k for k in changed if k not in EXTENDABLE or (k == "dagger_rounds" and cfg.dagger_rounds < old[k])]
         if refused:

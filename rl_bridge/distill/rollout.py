@@ -14,6 +14,16 @@ the ECO action fitted to the teacher's torques at the states actually visited
 (:func:`~rl_bridge.distill.labels.fit_eco_action`). The previous-action input of the next step is
 the student's action where it acted, the label where the teacher did.
 
+With ``teacher_channel='eco_pd'`` the teacher acts as a policy does instead: at each step's first
+tick its torque becomes the hold action (:func:`~rl_bridge.distill.labels.hold_action`), held 10 ms
+through ECO's PD (with the student's delay and gain factors), and that action is the label. The
+labels are then a function of the state at the step's start, which the student observes, and the
+teacher's demonstrations visit the states its labels produce under the 10 ms hold. Measured on the
+bench (no randomization): the walker acting through the PD on its first tick's target without the
+hold action's lead falls at 4.3 s (0.10 m/s) and 5.1 s (0.15 m/s); with the lead it walks 10 s at
+0.10 and 0.20 m/s. The channel is less robust than the walker's own torques: with Table II at half
+ranges, or Gaussian noise of 0.15 on its executed action, it falls in about half of the episodes.
+
 A sample is (observation at the step's start, label, executed action, who acted, the fit's residual,
 time, command); an episode ends at its duration or at the bench's fall rule.
 """
@@ -31,8 +41,8 @@ from eco_mpc.sensors import SensorConfig
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from rl_bridge.distill.labels import eco_gains, fit_eco_action, teacher_leg_torques
-from rl_bridge.distill.teacher import ClockedWalker, TeacherConfig
+from rl_bridge.distill.labels import eco_gains, fit_eco_action, hold_action, teacher_leg_torques
+from rl_bridge.distill.teacher import TEACHER_CHANNELS, ClockedWalker, TeacherConfig
 from rl_bridge.env.batched_mujoco import apply_plant_params, nominal_plant_params
 from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig
 from rl_bridge.env.randomization import PLANT_KEYS, sample_kick, sample_params, sample_push_force
@@ -49,8 +59,14 @@ ACTION_CLIP = 18.0
 class EpisodeSpec:
     """One episode: seed (draws everything), command (vx m/s, vy m/s, yaw rate rad/s), duration (s),
     Table II randomization and disturbances on/off, ``beta`` (the probability, per policy step,
-    that the teacher's torques drive; 1 without a student) and the student's actor weights
-    (``[(W, b), ...]`` of its Linear layers, ELU between them) or None."""
+    that the teacher drives; 1 without a student), the student's actor weights (``[(W, b), ...]``
+    of its Linear layers, ELU between them) or None, and ``teacher_channel``: 'torque' (the
+    teacher's own torques every tick; the label is fitted over the hold) or 'eco_pd' (the teacher
+    acts as a policy would: its hold action from the step's first tick, :func:`hold_action`, held
+    for 10 ms through ECO's PD with the student's delay and gain factors; that action is the label,
+    whoever acts). ``teacher_noise``: with 'eco_pd', the teacher's executed action is its label plus
+    Gaussian noise of this standard deviation per joint and step (action units; DART, which widens
+    the states the teacher demonstrates from), the label staying noise-free."""
 
     seed: int
     command: tuple[float, float, float]
@@ -59,6 +75,18 @@ class EpisodeSpec:
     disturbances: bool = True
     beta: float = 1.0
     student: tuple | None = None
+    teacher_channel: str = "torque"
+    teacher_noise: float = 0.0
+
+    def __post_init__(self):
+        if self.teacher_channel not in TEACHER_CHANNELS:
+            raise ValueError(f"EpisodeSpec.teacher_channel must be one of {TEACHER_CHANNELS}, "
+                             f"got {self.teacher_channel!r}")
+        if not (0.0 <= self.teacher_noise <= 5.0):
+            raise ValueError(f"EpisodeSpec.teacher_noise={self.teacher_noise} is outside [0, 5]")
+        if self.teacher_noise > 0 and self.teacher_channel != "eco_pd":
+            raise ValueError("EpisodeSpec.teacher_noise needs teacher_channel='eco_pd' (it perturbs the "
+                             "teacher's executed action)")
 
 
 class NumpyActor:
@@ -160,6 +188,7 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
     win_q, win_qd, win_tau = (np.zeros((DECIMATION, N_LEG)) for _ in range(3))
     last_action = np.zeros(N_LEG)
     teacher_acts, action = True, np.zeros(N_LEG)
+    through_pd = spec.teacher_channel == "eco_pd"
     delay_ticks = int(round(setup["delay_s"] / sim.dt))
     prev_target, new_target = q0.copy(), q0.copy()
     done_steps, fall_reason, error = 0, None, None
@@ -172,8 +201,6 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
             teacher_acts = student is None or rng.random() < beta
             if not teacher_acts:
                 action = np.clip(student(obs), -ACTION_CLIP, ACTION_CLIP)
-                new_target = q0.copy()
-                new_target[:N_LEG] += ACTION_SCALE * action
             out["obs"][j] = obs
             out["t"][j] = sensors.t - t0
             out["teacher_acted"][j] = teacher_acts
@@ -188,7 +215,18 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
         q, qd = sim.data.qpos[qadr].copy(), sim.data.qvel[vadr].copy()
         win_q[s], win_qd[s] = q[:N_LEG], qd[:N_LEG]
         win_tau[s] = teacher_leg_torques(teacher_cmd, q, qd)
-        if teacher_acts:
+        if s == 0:
+            if through_pd:
+                pd_label = hold_action(q[:N_LEG], qd[:N_LEG], win_tau[0], kp, kd, q0, ACTION_SCALE, ACTION_CLIP)
+                if teacher_acts:
+                    action = pd_label
+                    if spec.teacher_noise > 0:
+                        action = np.clip(pd_label + rng.normal(0.0, spec.teacher_noise, N_LEG), -ACTION_CLIP,
+                                         ACTION_CLIP)
+            if not teacher_acts or through_pd:
+                new_target = q0.copy()
+                new_target[:N_LEG] += ACTION_SCALE * action
+        if teacher_acts and not through_pd:
             truth = sim.step(teacher_cmd)
         else:  # the student's target takes effect after the action delay, as in training
             truth = sim.step(ActuatorCommand(q_des=prev_target if s < delay_ticks else new_target, kp=kp_s, kd=kd_s))
@@ -196,9 +234,12 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
         reason = falls.update(k + 1, truth.base_pos, truth.base_quat, truth.non_foot_contact)
         if s == DECIMATION - 1:
             label, residual = fit_eco_action(win_q, win_qd, win_tau, kp, kd, q0, ACTION_SCALE, ACTION_CLIP)
+            if through_pd:  # the residual stays the fitted label's: what a constant target could do
+                label = pd_label
             out["label"][j], out["residual_nm"][j] = label, residual
-            out["executed"][j] = label if teacher_acts else action
-            last_action = label if teacher_acts else action
+            executed = label if teacher_acts and not through_pd else action
+            out["executed"][j] = executed
+            last_action = executed
             prev_target = q0.copy()
             prev_target[:N_LEG] += ACTION_SCALE * last_action
             done_steps = j + 1
@@ -209,7 +250,8 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
     samples["meta"] = {"seed": spec.seed, "command": command.tolist(), "steps": done_steps,
                        "duration_s": done_steps * DECIMATION * sim.dt, "fell": fall_reason is not None,
                        "fall_reason": fall_reason, "teacher_error": error, "beta": beta,
-                       "student": student is not None, "clock_error_s": teacher.clock_error(),
+                       "student": student is not None, "teacher_channel": spec.teacher_channel,
+                       "clock_error_s": teacher.clock_error(),
                        "teacher_steps": teacher.steps,
                        "distance_m": float(np.linalg.norm(truth.base_pos[:2] - start_xy)),
                        "strength": setup["strength"], "delay_s": setup["delay_s"],

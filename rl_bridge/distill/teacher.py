@@ -42,6 +42,9 @@ from rl_bridge.observations import ECO_GAIT_PERIOD
 
 #: the planner's fixed step time sits this far under half a gait period (see the module docstring)
 STEP_TIME_MARGIN_S = 0.0005
+#: how the teacher drives when it acts (:mod:`rl_bridge.distill.rollout`): its own torques every tick,
+#: or its hold action through ECO's PD as a policy would
+TEACHER_CHANNELS = ("torque", "eco_pd")
 
 
 @dataclass(frozen=True)

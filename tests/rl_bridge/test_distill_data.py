@@ -141,3 +141,60 @@ def test_dagger_episode_student_acts_and_teacher_labels():
     # the previous-action input of each step is the executed action of the step before
     last = ep["obs"][1:, 560 + 25:560 + 35]
     np.testing.assert_allclose(last, np.clip(ep["executed"][:-1], -18, 18), atol=1e-6)
+
+
+def test_eco_pd_teacher_acts_through_the_policy_channel():
+    from rl_bridge.distill.rollout import EpisodeSpec, run_episode
+
+    spec = dict(seed=2, command=(0.15, 0.0, 0.0), duration_s=0.3, randomize=False, disturbances=False)
+    ep = run_episode(EpisodeSpec(**spec, teacher_channel="eco_pd"))
+    n = ep["meta"]["steps"]
+    assert n == 30 and ep["teacher_acted"].all() and ep["meta"]["teacher_channel"] == "eco_pd"
+    # the teacher's hold action is what drove the plant, and is the label
+    np.testing.assert_array_equal(ep["executed"], ep["label"])
+    torque = run_episode(EpisodeSpec(**spec))
+    # the same first observation; the labels differ from the torque channel's fitted ones, a little
+    np.testing.assert_array_equal(ep["obs"][0], torque["obs"][0])
+    assert 0 < np.abs(ep["label"][0] - torque["label"][0]).max() < 1.0
+    # with DART noise the executed action leaves the label, the label stays the teacher's hold action
+    noisy = run_episode(EpisodeSpec(**spec, teacher_channel="eco_pd", teacher_noise=0.2))
+    dev = noisy["executed"] - noisy["label"]
+    assert 0.1 < dev.std() < 0.3
+    last = noisy["obs"][1:, 560 + 25:560 + 35]
+    np.testing.assert_allclose(last, noisy["executed"][:-1], atol=1e-6)
+    with pytest.raises(ValueError, match="teacher_channel"):
+        EpisodeSpec(**spec, teacher_channel="pd")
+    with pytest.raises(ValueError, match="eco_pd"):
+        EpisodeSpec(**spec, teacher_noise=0.1)
+
+
+def test_torque_weighted_cloning_loss_by_hand():
+    import torch
+
+    from rl_bridge.distill.bc import BCConfig, BCTrainer, loss_weights
+
+    w = loss_weights("torque")
+    # (Kp * 0.25)^2 per joint, scaled to mean 1: the ankle (Kp 1.5) counts (10 / 1.5)^2 less than the knee
+    kp = np.tile([7.0, 10.0, 7.0, 10.0, 1.5], 2)
+    np.testing.assert_allclose(w, kp ** 2 / np.mean(kp ** 2), rtol=1e-12)
+    assert w[3] / w[4] == pytest.approx((10 / 1.5) ** 2)
+    np.testing.assert_array_equal(loss_weights("action"), np.ones(10))
+    with pytest.raises(ValueError, match="loss weighting"):
+        loss_weights("force")
+    with pytest.raises(ValueError, match="loss_weighting"):
+        BCConfig(loss_weighting="force")
+
+    class OneBatch:
+        def __init__(self, obs, label):
+            self.obs, self.label = obs, label
+
+        def sample(self, n):
+            return self.obs, self.label, None
+
+    rng = np.random.default_rng(0)
+    obs, label = rng.normal(0, 1, (4, 600)).astype(np.float32), rng.normal(0, 1, (4, 10)).astype(np.float32)
+    trainer = BCTrainer(BCConfig(loss_weighting="torque", learning_rate=1e-9))
+    with torch.no_grad():
+        pred = trainer.net.actor(torch.as_tensor(obs)).numpy()
+    loss = trainer.train(OneBatch(obs, label), 1)[0]
+    assert loss == pytest.approx(float(np.mean(w * (pred - label) ** 2)), rel=1e-5)

@@ -106,3 +106,26 @@ def test_teacher_steps_on_the_eco_clock():
     contact = tr["contact"].reshape(-1, 2, 2).any(-1)
     later = tr["t"] > 0.6
     assert np.mean(contact[later] == stance_mask(tr["t"][later] / 0.55)) > 0.9
+
+
+def test_hold_action_is_the_fit_over_the_first_order_predicted_hold(recorded):
+    from rl_bridge.distill.labels import HOLD_LEAD_S, hold_action
+
+    kp, kd = eco_gains()
+    q, qd, tau = recorded["q"][320], recorded["qdot"][320], recorded["tau_teacher"][320]
+    action = hold_action(q, qd, tau)
+    # by hand: q* = q + 4.5 ms qdot + (tau + Kd qdot) / Kp
+    np.testing.assert_allclose(action, (q + 0.0045 * qd + (tau + kd * qd) / kp - Q0) / 0.25, atol=1e-12)
+    # the least-squares fit over the hold predicted to first order (q_k = q + k dt qdot, qdot and tau
+    # held) is the same action: the PD's torque over the hold is centred on the teacher's
+    k = np.arange(10)[:, None]
+    fitted, _ = fit_eco_action(q + k * 0.001 * qd, np.tile(qd, (10, 1)), np.tile(tau, (10, 1)))
+    np.testing.assert_allclose(action, fitted, atol=1e-12)
+    assert HOLD_LEAD_S == pytest.approx(np.mean(np.arange(10)) * 0.001)
+    # without the lead it is the first tick's exact target: the PD gives the teacher's torque there
+    a0 = hold_action(q, qd, tau, lead_s=0.0)
+    np.testing.assert_allclose(kp * (Q0 + 0.25 * a0 - q) - kd * qd, tau, atol=1e-12)
+    with pytest.raises(ValueError, match="lead_s"):
+        hold_action(q, qd, tau, lead_s=-0.001)
+    with pytest.raises(ValueError, match="Kp"):
+        hold_action(q, qd, tau, kp=np.zeros(10))
