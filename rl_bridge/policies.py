@@ -430,9 +430,36 @@ def _looks_like_zip(path: Path) -> bool:
         return fh.read(4) == b"PK\x03\x04"
 
 
+#: policies shipped in the package, one folder per name (policy.pt, policy.jit, policy.onnx,
+#: provenance.json, curves): ``load_policy('bc')`` loads ``shipped/bc/policy.pt``
+SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
+#: the file of each format in a shipped policy's folder
+SHIPPED_FILES = {"checkpoint": "policy.pt", "torchscript": "policy.jit", "onnx": "policy.onnx"}
+
+
+def shipped_policy_names() -> list[str]:
+    """Names of the policies shipped in the package (folders of :data:`SHIPPED_DIR` with a checkpoint)."""
+    if not SHIPPED_DIR.is_dir():
+        return []
+    return sorted(d.name for d in SHIPPED_DIR.iterdir() if (d / SHIPPED_FILES["checkpoint"]).is_file())
+
+
+def shipped_policy_path(name: str, format: str = "checkpoint") -> Path:
+    """The file of shipped policy ``name`` in ``format``; ValueError naming the shipped policies."""
+    if format not in SHIPPED_FILES:
+        raise ValueError(f"unknown policy format {format!r}; choose from {FORMATS}")
+    names = shipped_policy_names()
+    if name not in names:
+        raise ValueError(f"no shipped policy named {name!r}; shipped: {', '.join(names) or 'none'}")
+    return SHIPPED_DIR / name / SHIPPED_FILES[format]
+
+
 def check_policy_path(path: Path | str) -> Path:
-    """``path`` as a Path if it is a file; FileNotFoundError / IsADirectoryError saying what to give."""
+    """``path`` as a Path if it is a file, or the checkpoint of the shipped policy of that name (where
+    no such file or folder exists); FileNotFoundError / IsADirectoryError saying what to give."""
     path = Path(path)
+    if not path.exists() and len(path.parts) == 1 and path.name in shipped_policy_names():
+        return shipped_policy_path(path.name)
     if path.is_dir():
         files = sorted(p.name for p in path.iterdir() if p.suffix in (".pt", ".onnx", ".jit"))
         hint = ""
@@ -442,7 +469,9 @@ def check_policy_path(path: Path | str) -> Path:
         raise IsADirectoryError(f"policy path {path} is a directory, not a policy file (a checkpoint .pt, "
                                 f"TorchScript .pt/.jit or ONNX .onnx){hint}")
     if not path.is_file():
-        raise FileNotFoundError(f"policy file not found: {path}")
+        names = shipped_policy_names()
+        shipped = f" (nor a shipped policy: {', '.join(names)})" if names else ""
+        raise FileNotFoundError(f"policy file not found: {path}{shipped}")
     return path
 
 
