@@ -41,7 +41,7 @@ from eco_mpc.sensors import SensorConfig
 from eco_mpc.simulator import Push, SimConfig, Simulator
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
-from rl_bridge.distill.labels import eco_gains, fit_eco_action, hold_action, teacher_leg_torques
+from rl_bridge.distill.labels import HOLD_LEAD_S, eco_gains, fit_eco_action, hold_action, teacher_leg_torques
 from rl_bridge.distill.teacher import TEACHER_CHANNELS, ClockedWalker, TeacherConfig
 from rl_bridge.env.batched_mujoco import apply_plant_params, nominal_plant_params
 from rl_bridge.env.config import DisturbanceConfig, RandomizationConfig
@@ -66,7 +66,8 @@ class EpisodeSpec:
     for 10 ms through ECO's PD with the student's delay and gain factors; that action is the label,
     whoever acts). ``teacher_noise``: with 'eco_pd', the teacher's executed action is its label plus
     Gaussian noise of this standard deviation per joint and step (action units; DART, which widens
-    the states the teacher demonstrates from), the label staying noise-free."""
+    the states the teacher demonstrates from), the label staying noise-free. ``hold_lead_s``: the
+    hold action's lead (:func:`hold_action`; 0 is the first tick's exact target)."""
 
     seed: int
     command: tuple[float, float, float]
@@ -77,6 +78,7 @@ class EpisodeSpec:
     student: tuple | None = None
     teacher_channel: str = "torque"
     teacher_noise: float = 0.0
+    hold_lead_s: float = HOLD_LEAD_S
 
     def __post_init__(self):
         if self.teacher_channel not in TEACHER_CHANNELS:
@@ -87,6 +89,8 @@ class EpisodeSpec:
         if self.teacher_noise > 0 and self.teacher_channel != "eco_pd":
             raise ValueError("EpisodeSpec.teacher_noise needs teacher_channel='eco_pd' (it perturbs the "
                              "teacher's executed action)")
+        if not (0.0 <= self.hold_lead_s <= 0.1):
+            raise ValueError(f"EpisodeSpec.hold_lead_s={self.hold_lead_s} is outside [0, 0.1] s")
 
 
 class NumpyActor:
@@ -217,7 +221,8 @@ def run_episode(spec: EpisodeSpec, teacher_config: TeacherConfig | None = None,
         win_tau[s] = teacher_leg_torques(teacher_cmd, q, qd)
         if s == 0:
             if through_pd:
-                pd_label = hold_action(q[:N_LEG], qd[:N_LEG], win_tau[0], kp, kd, q0, ACTION_SCALE, ACTION_CLIP)
+                pd_label = hold_action(q[:N_LEG], qd[:N_LEG], win_tau[0], kp, kd, q0, ACTION_SCALE, ACTION_CLIP,
+                                       spec.hold_lead_s)
                 if teacher_acts:
                     action = pd_label
                     if spec.teacher_noise > 0:

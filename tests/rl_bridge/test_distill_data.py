@@ -166,6 +166,8 @@ def test_eco_pd_teacher_acts_through_the_policy_channel():
         EpisodeSpec(**spec, teacher_channel="pd")
     with pytest.raises(ValueError, match="eco_pd"):
         EpisodeSpec(**spec, teacher_noise=0.1)
+    with pytest.raises(ValueError, match="hold_lead_s"):
+        EpisodeSpec(**spec, teacher_channel="eco_pd", hold_lead_s=0.2)
 
 
 def test_torque_weighted_cloning_loss_by_hand():
