@@ -72,7 +72,8 @@ def main(argv=None) -> int:
                 row = walk(args.policy, v, seed, args.seconds)
             rows.append(row)
             fell = f"fell at {row['fall_time_s']:.2f} s" if row["fell"] else f"walked {args.seconds:.0f} s"
-            speed = "-" if row["mean_speed_mps"] is None else f"{row['mean_speed_mps']:.3f} m/s ({100 * row['speed_error']:+.0f} %)"
+            speed = ("-" if row["mean_speed_mps"] is None
+                     else f"{row['mean_speed_mps']:.3f} m/s ({100 * row['speed_error']:+.0f} %)")
             power = "-" if row["mech_power_w"] is None else f"{row['mech_power_w']:.2f} W"
             print(f"{v:.2f} m/s seed {seed}: {fell}, {speed}, {power}, mirror {row['mirror_cost']:.4f}"
                   f"{'  PASS' if row['passed'] else ''}", flush=True)

@@ -76,7 +76,8 @@ def config_from_args(args) -> DistillConfig:
                          yaw_rate=args.yaw_rate, randomize=not args.no_randomize,
                          randomization_scale=args.randomization_scale, disturbances=not args.no_disturbances,
                          swing_apex_m=args.swing_apex, teacher_channel=args.teacher_channel,
-                         teacher_noise=args.teacher_noise, loss_weighting=args.loss_weighting, workers=args.workers, eval_s=args.eval_s, seed=args.seed)
+                         teacher_noise=args.teacher_noise, loss_weighting=args.loss_weighting,
+                         workers=args.workers, eval_s=args.eval_s, seed=args.seed)
 
 
 def cmd_distill(args) -> int:

@@ -89,9 +89,10 @@ def hold_action(q: np.ndarray, qdot: np.ndarray, tau: np.ndarray, kp: np.ndarray
         q*_j = q_j + lead_s qdot_j + (tau_j + Kd_j qdot_j) / Kp_j,     lead_s = mean_k k dt,
 
     so the PD's torque over the hold, Kp (q* - q_k) - Kd qdot_k, is centred on the teacher's torque
-    instead of starting on it and decaying by Kp qdot dt per tick. Measured on the bench at 0.1 and
-    0.2 m/s (no randomization): the walker acting through ECO's PD with this action walks 10 s; with
-    the plain first-tick target (lead 0) it falls within 4.3 s at 0.1 m/s.
+    instead of starting on it and decaying by Kp qdot dt per tick. Measured with
+    ``python -m benchmarks.teacher_channel --seconds 10`` (no randomization, 0.05-0.25 m/s): the
+    walker acting through ECO's PD with this action walks 6 of 6 episodes; with the plain first-tick
+    target (``--lead 0``) 1 of 6, the others falling at 4.1-7.5 s.
     """
     q, qdot, tau = (np.asarray(x, dtype=float).reshape(N_LEG) for x in (q, qdot, tau))
     kp, kd, q0 = _gains_and_pose(kp, kd, q0, "hold_action")

@@ -19,10 +19,11 @@ tick its torque becomes the hold action (:func:`~rl_bridge.distill.labels.hold_a
 through ECO's PD (with the student's delay and gain factors), and that action is the label. The
 labels are then a function of the state at the step's start, which the student observes, and the
 teacher's demonstrations visit the states its labels produce under the 10 ms hold. Measured on the
-bench (no randomization): the walker acting through the PD on its first tick's target without the
-hold action's lead falls at 4.3 s (0.10 m/s) and 5.1 s (0.15 m/s); with the lead it walks 10 s at
-0.10 and 0.20 m/s. The channel is less robust than the walker's own torques: with Table II at half
-ranges, or Gaussian noise of 0.15 on its executed action, it falls in about half of the episodes.
+bench with ``python -m benchmarks.teacher_channel`` (six episodes at 0.05-0.25 m/s): without the
+hold action's lead the walker acting through the PD walks 1 of 6 ten-second episodes, with it 6 of
+6. The channel is less robust than the walker's own torques: with Table II at half ranges and the
+disturbances it walks 2 of 6 six-second episodes (its own torques: 5 of 6), with Gaussian noise of
+0.1 on its executed action 3 of 6.
 
 A sample is (observation at the step's start, label, executed action, who acted, the fit's residual,
 time, command); an episode ends at its duration or at the bench's fall rule.

@@ -124,12 +124,42 @@ def plot(curve: dict, out: Path) -> Path:
     return out
 
 
+def _run_observations(run: Path, count: int = 512, seed: int = 0):
+    """``count`` observations the run's teacher data visited (what the policy will be run on)."""
+    import numpy as np
+
+    from rl_bridge.distill.dataset import load_dataset
+
+    obs = load_dataset(run / "data" / "bc")["obs"]
+    if len(obs) == 0:
+        raise ValueError(f"{run}: the run holds no teacher data")
+    return obs[np.random.default_rng(seed).choice(len(obs), min(count, len(obs)), replace=False)]
+
+
+def export_checked(checkpoint: Path, fmt: str, out: Path, observations) -> dict:
+    """Export ``checkpoint`` as ``fmt`` to ``out`` and check its actions on ``observations`` against the
+    checkpoint's within RUNTIME_ATOL (the bench's states: a trained actor's float32 round-off on
+    observations uniform in +-5, the export command's check, can pass 1e-5); a failing file is removed."""
+    import numpy as np
+
+    from rl_bridge.exporters import export_onnx, export_torchscript
+    from rl_bridge.policies import RUNTIME_ATOL, CheckpointPolicy, load_policy
+
+    (export_onnx if fmt == "onnx" else export_torchscript)(checkpoint, out)
+    reference = CheckpointPolicy(checkpoint, runtime="torch")
+    obs = np.asarray(observations, dtype=np.float64)
+    diff = float(np.max(np.abs(load_policy(out, action_dim=None)(obs) - reference(obs))))
+    if not diff <= RUNTIME_ATOL:
+        out.unlink(missing_ok=True)
+        raise ValueError(f"the {fmt} export of {checkpoint} differs from it by {diff:.3g} > {RUNTIME_ATOL:g} "
+                         f"on the run's observations; nothing was written")
+    return {"out": str(out), "format": fmt, "max_abs_diff": diff, "samples": len(obs)}
+
+
 def ship(run: str | os.PathLike, name: str, checkpoint: str | None = None, command: str = "",
          acceptance: list | None = None, dest: str | os.PathLike | None = None) -> Path:
     """Write ``dest`` (default ``SHIPPED_DIR / name``) from run folder ``run``; return the folder."""
     import torch
-
-    from rl_bridge.exporters import export_policy
 
     run = Path(run)
     progress = json.loads((run / "progress.json").read_text())
@@ -143,8 +173,9 @@ def ship(run: str | os.PathLike, name: str, checkpoint: str | None = None, comma
     state = torch.load(str(src), map_location="cpu", weights_only=True)
     state.pop("optimizer_state_dict", None)  # training state; the shipped file is for running
     torch.save(state, out / SHIPPED_FILES["checkpoint"])
-    exports = {fmt: export_policy(out / SHIPPED_FILES["checkpoint"], fmt, out / SHIPPED_FILES[key])
-               for fmt, key in (("torchscript", "torchscript"), ("onnx", "onnx"))}
+    exports = {fmt: export_checked(out / SHIPPED_FILES["checkpoint"], fmt, out / SHIPPED_FILES[fmt],
+                                   _run_observations(run))
+               for fmt in ("torchscript", "onnx")}
     curve = curves(run, src, progress)
     write_json(out / "curves.json", curve)
     plot(curve, out / "curves.png")

@@ -42,11 +42,13 @@ def test_ship_writes_the_package_files(run, tmp_path):
         np.testing.assert_allclose(load_policy(dest / f)(obs), ref, atol=1e-5)
     prov = json.loads((dest / "provenance.json").read_text())
     assert set(PROVENANCE_FIELDS) <= set(prov)
-    assert prov["command"] == "eco-mpc distill --out run" and prov["config"] == json.loads((out / "config.json").read_text())
+    assert prov["command"] == "eco-mpc distill --out run"
+    assert prov["config"] == json.loads((out / "config.json").read_text())
     assert prov["stages"] == ["bc", "dagger_1"] and prov["checkpoint"] == "dagger_1.pt"
     # every label is a sample spent, the teacher's and the DAgger rounds'
     assert prov["samples"] == progress["samples"]
-    assert prov["total_samples"] == prov["teacher_labels"] == progress["samples"]["bc"] + progress["samples"]["dagger_1"]
+    total = progress["samples"]["bc"] + progress["samples"]["dagger_1"]
+    assert prov["total_samples"] == prov["teacher_labels"] == total
     assert prov["seeds"]["run"] == 5 and prov["seeds"]["acceptance"] == [0, 2]
     assert prov["total_wall_s"] == pytest.approx(sum(progress["wall_s"][k] for k in
                                                      ("data_bc", "bc", "data_dagger_1", "dagger_1")))
