@@ -102,7 +102,9 @@ def curves(run: Path, checkpoint: Path, progress: dict) -> dict:
         ends[s] = n
     return {"loss_every_100_steps": losses, "stage_end_index": ends,
             "samples": {s: progress["samples"].get(s) for s in stages},
-            "eval": json.loads((run / "eval.json").read_text()) if (run / "eval.json").exists() else None}
+            # eval.json is the run's last bench check: of this checkpoint only if it is the run's final one
+            "eval": (json.loads((run / "eval.json").read_text())
+                     if (run / "eval.json").exists() and progress.get("final") == checkpoint.name else None)}
 
 
 def plot(curve: dict, out: Path) -> Path:

@@ -51,4 +51,26 @@ def test_bench_spec_and_command_line_take_the_name(shipped, tmp_path):
     assert ctrl.policy.path == shipped / "toy" / "policy.pt"
     out = tmp_path / "run"
     assert main(["walk", "--controller", "policy", "--policy", "toy", "--duration", "0.05", "--out", str(out)]) == 0
-    assert json.loads((out / "summary.json").read_text())["controller_config"]["policy"]["path"].endswith("toy/policy.pt")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller_config"]["policy"]["path"].endswith("toy/policy.pt")
+
+
+def test_the_shipped_bc_policy_and_its_provenance():
+    from rl_bridge.distill.ship import PROVENANCE_FIELDS
+
+    assert "bc" in policies.shipped_policy_names()
+    folder = policies.SHIPPED_DIR / "bc"
+    assert sum(p.stat().st_size for p in folder.iterdir()) < 20e6
+    prov = json.loads((folder / "provenance.json").read_text())
+    assert set(PROVENANCE_FIELDS) <= set(prov)
+    # every label is counted, the teacher's and each DAgger round's, and the stages lead to the checkpoint
+    assert prov["total_samples"] == prov["teacher_labels"] == sum(prov["samples"].values()) > 0
+    assert prov["stages"] == list(prov["samples"]) and prov["checkpoint"] == prov["stages"][-1] + ".pt"
+    assert prov["config"]["teacher"] == "mpc" and prov["config"]["teacher_channel"] == "eco_pd"
+    assert prov["machine"]["cores"] >= 1 and prov["total_wall_s"] > 0 and prov["command"].startswith("eco-mpc distill")
+    assert prov["acceptance"] and {"speed_cmd", "seed", "fell", "mirror_cost", "passed"} <= set(prov["acceptance"][0])
+    # the three files give the same actions on the same observations
+    obs = np.random.default_rng(1).normal(0, 0.5, (8, 600))
+    ref = policies.load_policy("bc", runtime="torch")(obs)
+    for name in ("policy.jit", "policy.onnx"):
+        np.testing.assert_allclose(policies.load_policy(folder / name)(obs), ref, atol=1e-4)
