@@ -40,6 +40,8 @@ def add_distill_command(subparsers) -> None:
     p.add_argument("--dagger-rounds", type=int, default=d.dagger_rounds)
     p.add_argument("--dagger-samples", type=int, default=d.dagger_samples, help="labels per DAgger round")
     p.add_argument("--dagger-steps", type=int, default=d.dagger_steps, help="gradient steps per DAgger round")
+    p.add_argument("--beta-min", type=float, default=d.beta_min,
+                   help="floor of the teacher's chance per policy step in the DAgger rounds")
     p.add_argument("--beta0", type=float, default=d.beta0,
                    help="round 1's chance per policy step that the teacher drives (halved each round)")
     p.add_argument("--bc-weight", type=float, default=d.bc_weight, help="share of teacher data in DAgger batches")
@@ -71,7 +73,8 @@ def add_distill_command(subparsers) -> None:
 def config_from_args(args) -> DistillConfig:
     return DistillConfig(teacher=args.teacher, bc_samples=args.bc_samples, bc_steps=args.bc_steps,
                          dagger_rounds=args.dagger_rounds, dagger_samples=args.dagger_samples,
-                         dagger_steps=args.dagger_steps, beta0=args.beta0, bc_weight=args.bc_weight,
+                         dagger_steps=args.dagger_steps, beta0=args.beta0, beta_min=args.beta_min,
+                         bc_weight=args.bc_weight,
                          mirror_fraction=args.mirror_fraction, episode_s=args.episode_s, vx=args.vx, vy=args.vy,
                          yaw_rate=args.yaw_rate, randomize=not args.no_randomize,
                          randomization_scale=args.randomization_scale, disturbances=not args.no_disturbances,

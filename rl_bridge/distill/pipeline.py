@@ -5,7 +5,7 @@ Stages, in order, under the run folder:
 1. ``data/bc``: teacher-driven episodes (the MPC teacher acts and labels) until ``bc_samples``;
 2. ``bc.pt``: ``bc_steps`` steps of behaviour cloning on them (mirrored samples mixed in);
 3. per DAgger round r = 1..R: ``data/dagger_r``, episodes in which the latest student acts and the
-   teacher labels (the teacher's torques drive a policy step with probability beta_r = beta0 / 2^(r-1)),
+   teacher labels (the teacher drives a policy step with probability beta_r = max(beta_min, beta0 / 2^(r-1))),
    until ``dagger_samples``; then ``dagger_r.pt``, ``dagger_steps`` more steps from the previous
    checkpoint on the aggregate: each batch takes ``bc_weight`` of its samples from the teacher data
    and the rest equally from the rounds so far, ``mirror_fraction`` of every part mirrored;
@@ -69,6 +69,7 @@ class DistillConfig:
     dagger_samples: int = 10000
     dagger_steps: int = 1500
     beta0: float = 0.5
+    beta_min: float = 0.0
     bc_weight: float = 0.3
     mirror_fraction: float = 0.5
     batch_size: int = 512
@@ -104,7 +105,7 @@ class DistillConfig:
             raise ValueError(f"DistillConfig.dagger_rounds must be an integer >= 0, got {self.dagger_rounds!r}")
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 0 <= self.workers <= 64:
             raise ValueError(f"DistillConfig.workers must be an integer in [0, 64] (0: in process), got {self.workers!r}")
-        for name in ("beta0", "bc_weight", "mirror_fraction"):
+        for name in ("beta0", "beta_min", "bc_weight", "mirror_fraction"):
             if not (0.0 <= getattr(self, name) <= 1.0):
                 raise ValueError(f"DistillConfig.{name}={getattr(self, name)} is outside [0, 1]")
         if not (0.1 <= self.episode_s <= 60.0):
@@ -137,6 +138,13 @@ class DistillConfig:
 
     def to_json(self) -> dict:
         return json.loads(json.dumps(asdict(self)))
+
+
+def dagger_beta(cfg: DistillConfig, r: int) -> float:
+    """DAgger round r's chance per policy step that the teacher drives: beta0 halved each round, not
+    below beta_min (a floor keeps the teacher rescuing the student from states its own hold-channel
+    basin still holds; measured without one, round 3 at 0.125 lost 50 of 52 episodes)."""
+    return max(cfg.beta_min, cfg.beta0 / 2 ** (r - 1))
 
 
 # --- collection ----------------------------------------------------------------------------------
@@ -307,7 +315,7 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
                 trainer = BCTrainer(cfg.bc_config())
                 trainer.load(out / (f"dagger_{r - 1}.pt" if r > 1 else "bc.pt"))
                 student = actor_layers(trainer.net.actor)
-                beta = cfg.beta0 / 2 ** (r - 1)
+                beta = dagger_beta(cfg, r)
             folder = out / "data" / ("bc" if r == 0 else f"dagger_{r}")
             w = collect(cfg, folder, r, cfg.bc_samples if r == 0 else cfg.dagger_samples, beta, student, log)
             progress["samples"][folder.name] = w.samples

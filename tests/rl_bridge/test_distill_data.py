@@ -200,3 +200,12 @@ def test_torque_weighted_cloning_loss_by_hand():
         pred = trainer.net.actor(torch.as_tensor(obs)).numpy()
     loss = trainer.train(OneBatch(obs, label), 1)[0]
     assert loss == pytest.approx(float(np.mean(w * (pred - label) ** 2)), rel=1e-5)
+
+
+def test_dagger_beta_halves_down_to_its_floor():
+    cfg = DistillConfig(beta0=0.5)
+    assert [pipeline.dagger_beta(cfg, r) for r in (1, 2, 3, 4)] == [0.5, 0.25, 0.125, 0.0625]
+    floored = DistillConfig(beta0=0.5, beta_min=0.2)
+    assert [pipeline.dagger_beta(floored, r) for r in (1, 2, 3, 4)] == [0.5, 0.25, 0.2, 0.2]
+    with pytest.raises(ValueError, match="beta_min"):
+        DistillConfig(beta_min=1.5)
