@@ -5,7 +5,7 @@ Stages, in order, under the run folder:
 1. ``data/bc``: teacher-driven episodes (the MPC teacher acts and labels) until ``bc_samples``;
 2. ``bc.pt``: ``bc_steps`` steps of behaviour cloning on them (mirrored samples mixed in);
 3. per DAgger round r = 1..R: ``data/dagger_r``, episodes in which the latest student acts and the
-   teacher labels (the teacher's torques drive a policy step with probability beta_r = beta0 / 2^(r-1)),
+   teacher labels (the teacher drives a policy step with probability beta_r = max(beta_min, beta0 / 2^(r-1))),
    until ``dagger_samples``; then ``dagger_r.pt``, ``dagger_steps`` more steps from the previous
    checkpoint on the aggregate: each batch takes ``bc_weight`` of its samples from the teacher data
    and the rest equally from the rounds so far, ``mirror_fraction`` of every part mirrored;
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from rl_bridge.distill.dataset import MixtureSampler, ShardWriter, load_dataset, write_json
-from rl_bridge.distill.teacher import TeacherConfig
+from rl_bridge.distill.teacher import TEACHER_CHANNELS, TeacherConfig
 from rl_bridge.env.config import RandomizationConfig, check_range_pair, fixed_randomization
 
 TEACHERS = ("mpc",)
@@ -69,6 +69,7 @@ class DistillConfig:
     dagger_samples: int = 10000
     dagger_steps: int = 1500
     beta0: float = 0.5
+    beta_min: float = 0.0
     bc_weight: float = 0.3
     mirror_fraction: float = 0.5
     batch_size: int = 512
@@ -82,6 +83,9 @@ class DistillConfig:
     randomization_scale: float = 0.5
     disturbances: bool = True
     swing_apex_m: float = 0.03
+    teacher_channel: str = "torque"
+    teacher_noise: float = 0.0
+    loss_weighting: str = "action"
     workers: int = 2
     episodes_per_task: int = 2
     save_every: int = 500
@@ -101,11 +105,17 @@ class DistillConfig:
             raise ValueError(f"DistillConfig.dagger_rounds must be an integer >= 0, got {self.dagger_rounds!r}")
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 0 <= self.workers <= 64:
             raise ValueError(f"DistillConfig.workers must be an integer in [0, 64] (0: in process), got {self.workers!r}")
-        for name in ("beta0", "bc_weight", "mirror_fraction"):
+        for name in ("beta0", "beta_min", "bc_weight", "mirror_fraction"):
             if not (0.0 <= getattr(self, name) <= 1.0):
                 raise ValueError(f"DistillConfig.{name}={getattr(self, name)} is outside [0, 1]")
         if not (0.1 <= self.episode_s <= 60.0):
             raise ValueError(f"DistillConfig.episode_s={self.episode_s} is outside [0.1, 60]")
+        if self.teacher_channel not in TEACHER_CHANNELS:
+            raise ValueError(f"DistillConfig.teacher_channel={self.teacher_channel!r}: channels are {TEACHER_CHANNELS}")
+        if not (0.0 <= self.teacher_noise <= 5.0):
+            raise ValueError(f"DistillConfig.teacher_noise={self.teacher_noise} is outside [0, 5]")
+        if self.teacher_noise > 0 and self.teacher_channel != "eco_pd":
+            raise ValueError("DistillConfig.teacher_noise needs teacher_channel='eco_pd'")
         if not (0.0 <= self.randomization_scale <= 1.0):
             raise ValueError(f"DistillConfig.randomization_scale={self.randomization_scale} is outside [0, 1]")
         object.__setattr__(self, "vx", check_range_pair("DistillConfig.vx", self.vx, -0.3, 0.3))
@@ -118,7 +128,7 @@ class DistillConfig:
         from rl_bridge.distill.bc import BCConfig
 
         return BCConfig(learning_rate=self.learning_rate, batch_size=self.batch_size, actor_hidden=self.actor_hidden,
-                        seed=self.seed)
+                        seed=self.seed, loss_weighting=self.loss_weighting)
 
     def teacher_config(self) -> TeacherConfig:
         return TeacherConfig(swing_apex_m=self.swing_apex_m)
@@ -128,6 +138,13 @@ class DistillConfig:
 
     def to_json(self) -> dict:
         return json.loads(json.dumps(asdict(self)))
+
+
+def dagger_beta(cfg: DistillConfig, r: int) -> float:
+    """DAgger round r's chance per policy step that the teacher drives: beta0 halved each round, not
+    below beta_min (a floor keeps the teacher rescuing the student from states its own hold-channel
+    basin still holds; measured without one, round 3 at 0.125 lost 50 of 52 episodes)."""
+    return max(cfg.beta_min, cfg.beta0 / 2 ** (r - 1))
 
 
 # --- collection ----------------------------------------------------------------------------------
@@ -143,7 +160,8 @@ def episode_specs(cfg: DistillConfig, stage: int, first: int, count: int, beta: 
         rng = np.random.default_rng(seed)
         command = (float(rng.uniform(*cfg.vx)), float(rng.uniform(*cfg.vy)), float(rng.uniform(*cfg.yaw_rate)))
         specs.append(EpisodeSpec(seed=seed, command=command, duration_s=cfg.episode_s, randomize=cfg.randomize,
-                                 disturbances=cfg.disturbances, beta=beta, student=student))
+                                 disturbances=cfg.disturbances, beta=beta, student=student,
+                                 teacher_channel=cfg.teacher_channel, teacher_noise=cfg.teacher_noise))
     return specs
 
 
@@ -220,7 +238,8 @@ def train_stage(cfg: DistillConfig, out: Path, name: str, rounds: int, steps: in
 
     from rl_bridge.distill.bc import BCTrainer
 
-    torch.set_num_threads(max(1, min(2, os.cpu_count() or 1)))
+    # one thread: the machine is shared, and the collection processes want the other core
+    torch.set_num_threads(1)
     path = out / f"{name}.pt"
     trainer = BCTrainer(cfg.bc_config())
     done = 0
@@ -264,7 +283,8 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     cfg_path, prog_path = out / "config.json", out / "progress.json"
     if cfg_path.exists():
-        old = json.loads(cfg_path.read_text())
+        # a setting added after the run was written reads as its default there
+        old = {**DistillConfig().to_json(), **json.loads(cfg_path.read_text())}
         changed = sorted(k for k in set(old) | set(cfg.to_json()) if old.get(k) != cfg.to_json().get(k))
         refused = [k for k in changed if k not in EXTENDABLE or (k == "dagger_rounds" and cfg.dagger_rounds < old[k])]
         if refused:
@@ -295,7 +315,7 @@ def run(cfg: DistillConfig, out: str | os.PathLike, log=print) -> dict:
                 trainer = BCTrainer(cfg.bc_config())
                 trainer.load(out / (f"dagger_{r - 1}.pt" if r > 1 else "bc.pt"))
                 student = actor_layers(trainer.net.actor)
-                beta = cfg.beta0 / 2 ** (r - 1)
+                beta = dagger_beta(cfg, r)
             folder = out / "data" / ("bc" if r == 0 else f"dagger_{r}")
             w = collect(cfg, folder, r, cfg.bc_samples if r == 0 else cfg.dagger_samples, beta, student, log)
             progress["samples"][folder.name] = w.samples
