@@ -25,8 +25,21 @@ from abc import ABC, abstractmethod
 import numpy as np
 import pinocchio as pin
 
-from models.rotations import log3_drift, rot_z
+from models.rotations import rot_z
 from wbc.kinematics import ANKLE_FRAMES, SOLE_FRAMES
+
+
+_LOCAL = pin.ReferenceFrame.LOCAL
+_frame_jacobian, _frame_acceleration = pin.getFrameJacobian, pin.getFrameAcceleration
+
+
+def _write_log3_drift(rot: np.ndarray, w: np.ndarray, e: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """models.rotations.log3_drift(rot, w, e) written into ``out`` (3,), which it returns: the same
+    arithmetic without the argument conversion, for float arrays (rad/s^2)."""
+    if float(e @ e) >= 1e-6:
+        return np.matmul(pin.Hlog3(rot, w), w, out=out)
+    out[:] = np.cross(np.cross(e, w), w) / 6.0
+    return out
 
 
 def _vec(value, dim: int, label: str) -> np.ndarray:
@@ -224,9 +237,9 @@ class BaseOrientationTask(_OrientationTask):
         E = self.rot_des.T @ kin.base_rot
         e = pin.log3(E)
         err[:] = e
-        jl = jac[:, 3:6]
-        jl[:] = pin.Jlog3(E)
-        drift[:] = log3_drift(E, kin.v[3:6], e)
+        jl = pin.Jlog3(E)
+        jac[:, 3:6] = jl
+        _write_log3_drift(E, kin.v[3:6], e, drift)
         if self._turning:
             np.matmul(jl, E.T @ self.ang_vel_des, out=xdot)
         else:
@@ -316,6 +329,7 @@ class SwingFootOrientationTask(_OrientationTask):
         super().__init__(f"swing_foot_orientation_{side}", weight, kp, kd)
         self.frame = SOLE_FRAMES[side]
         self._set_rotation_target(np.eye(3), None)
+        self._drift3 = np.zeros(3)  # Hlog3(E, w) w, then the whole drift, before its rows are taken
 
     def set_target(self, yaw: float, yaw_rate: float = 0.0) -> None:
         self._set_rotation_target(rot_z(yaw), (0.0, 0.0, float(yaw_rate)))
@@ -326,14 +340,15 @@ class SwingFootOrientationTask(_OrientationTask):
     def _evaluate(self, kin, jac, err, drift, xdot) -> None:
         fid = kin.frame_id(self.frame)
         model, data = kin.model, kin.data
-        jw = pin.getFrameJacobian(model, data, fid, pin.LOCAL)[3:6]
+        jw = _frame_jacobian(model, data, fid, _LOCAL)[3:6]
         E = self.rot_des.T @ kin.frame_views(fid)[1]
         e = pin.log3(E)
         err[:] = e[1:]
         jl = pin.Jlog3(E)
-        np.matmul(jl[1:], jw, out=jac)
-        a = log3_drift(E, jw @ kin.v, e)
-        a += jl @ pin.getFrameAcceleration(model, data, fid, pin.LOCAL).angular
+        jl_yz = jl[1:]
+        np.matmul(jl_yz, jw, out=jac)
+        a = _write_log3_drift(E, jw @ kin.v, e, self._drift3)
+        a += jl @ _frame_acceleration(model, data, fid, _LOCAL).angular
         drift[:] = a[1:]
         if self._turning:
             xdot[:] = (jl @ (E.T @ self.ang_vel_des))[1:]
