@@ -163,7 +163,15 @@ class QPSolver(ABC):
 
 class DAQPSolver(QPSolver):
     """DAQP's workspace, set up on the first call and updated in place (H, g, rows, bounds), so the
-    previous active set warm-starts the next solve; a failure is retried once cold."""
+    previous active set warm-starts the next solve; a failure is retried once cold.
+
+    Nearly all of an update's cost is DAQP's own refactorisation, not its Python binding (python -m
+    benchmarks.daqp_update on the walker's 34-variable, 36-row QP: a full update ~22 us, of which H
+    ~20 (Cholesky, R^-1 and M = rows R^-1 in plain C loops), the rows alone ~10, g and the bounds
+    ~1.5 each, an update with nothing 0.1; the warm solve ~4). Factoring on this side with LAPACK and
+    handing DAQP the least-distance form (identity Hessian, which it takes without factoring) was
+    slower in the 1 kHz loop: the extra numpy and LAPACK calls cost more than DAQP's loops.
+    """
 
     name = "daqp"
 
