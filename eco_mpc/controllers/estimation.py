@@ -22,6 +22,12 @@ estimate's tilt error (9.81 sin 0.5 deg = 0.09 m/s^2): without it the velocity e
 steady error that the walker can turn into a fall. The axes share F, H, Q and R, so one 3 x 3
 covariance serves all three axes: the filter is a few small array operations a tick.
 
+The encoders and the IMU's orientation and rate reach the filter, and the controller, through the
+noise-matched filters of :mod:`eco_mpc.controllers.sensor_filters` (``filter_sensors``): a joint
+filter driven by the whole-body QP's commanded joint accelerations and an (angle, gyro bias) filter
+on the orientation, each with the noise it measures in the read-out. On the datasheet sensors they
+change little; at ECO's training noise (0.03 rad, 0.018 rad) they are what keeps the walker up.
+
 Which feet are in stance is the controller's knowledge (its gait phase, confirmed by the foot forces
 that :class:`MomentumObserver` estimates from the motor torques), never the simulator's contact flags.
 
@@ -39,8 +45,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from eco_mpc.config import check_ranges
+from eco_mpc.controllers.sensor_filters import JointFilter, OrientationFilter
 from models import bruce_data as bd
-from models.rotations import quat_wxyz_to_matrix
+from models.rotations import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 
 GRAVITY = np.array([0.0, 0.0, -bd.GRAVITY])
 
@@ -64,6 +71,11 @@ class EstimatorConfig:
     touchdown_height: and only once its lowest point is at most this high (m) above the stance foot's
         (leg kinematics from the encoders), so that a swing deceleration is not taken for a landing.
     observer_gain: bandwidth of the momentum observer that estimates the foot forces (1/s).
+    filter_sensors: pass the encoders and the IMU orientation through the noise-matched filters of
+        :mod:`eco_mpc.controllers.sensor_filters` (their gains come from the noise they measure).
+    joint_accel_noise: 1 sigma of the joint accelerations the whole-body QP does not predict, the
+        joint filter's process noise (rad/s^2).
+    gyro_bias_walk: random walk of the gyro bias in the orientation filter (rad/s/sqrt(s)).
     """
 
     kind: str = "kalman"
@@ -76,6 +88,9 @@ class EstimatorConfig:
     touchdown_force: float = 5.0
     touchdown_height: float = 0.004
     observer_gain: float = 100.0
+    filter_sensors: bool = True
+    joint_accel_noise: float = 300.0
+    gyro_bias_walk: float = 1e-4
 
     def __post_init__(self):
         if self.kind not in ("kalman", "oracle"):
@@ -84,7 +99,8 @@ class EstimatorConfig:
                             ("accel_bias_walk", 0.0, 10.0), ("kin_pos_noise", 1e-5, 0.1),
                             ("kin_vel_noise", 1e-4, 1.0), ("roll_tolerance", 0.0, 0.05),
                             ("touchdown_force", 0.0, 100.0), ("touchdown_height", 0.0, 0.1),
-                            ("observer_gain", 1.0, 1000.0)))
+                            ("observer_gain", 1.0, 1000.0), ("joint_accel_noise", 1.0, 1e5),
+                            ("gyro_bias_walk", 1e-6, 1.0)))
 
 
 class BaseKalmanFilter:
@@ -175,27 +191,45 @@ class BaseStateEstimator:
         self.kf = BaseKalmanFilter(self.cfg, dt)
         self.quat = np.array([1.0, 0.0, 0.0, 0.0])
         self._v_world = np.zeros(3)
+        self.joints = JointFilter(robot.nv - 6, self.cfg.joint_accel_noise, dt)
+        self.orientation = OrientationFilter(self.cfg.gyro_bias_walk, dt)
+        self._filtered = None
 
     def reset(self, sensors, kin) -> tuple[np.ndarray, np.ndarray]:
         if self.oracle:
             return self.predict(sensors)
-        q, v = self.robot.configuration((0.0, 0.0, 0.0), sensors.imu_quat, sensors.q, None, sensors.imu_gyro,
-                                        sensors.qdot)
+        self.joints.reset()
+        self.orientation.reset()
+        self._filter(sensors, None)
+        q_j, qdot_j, quat, gyro = self._filtered
+        q, v = self.robot.configuration((0.0, 0.0, 0.0), quat, q_j, None, gyro, qdot_j)
         kin.update(q, v)
         rel = kin.contact_pos
         base = np.array([0.0, 0.0, -float(rel[:, 2].min())])
         self.kf.reset(base, base + rel)
         return self._configuration(sensors)
 
-    def predict(self, sensors) -> tuple[np.ndarray, np.ndarray]:
-        """The a-priori (q, v) of this tick: the last estimate carried on by the accelerometer."""
+    def _filter(self, sensors, joint_acc) -> None:
+        """This tick's filtered read-out (joint q, qdot, orientation quaternion, gyro), or the raw one."""
+        if not self.cfg.filter_sensors:
+            self._filtered = (sensors.q, sensors.qdot, sensors.imu_quat, sensors.imu_gyro)
+            return
+        q, qdot = self.joints.update(sensors.q, sensors.qdot, joint_acc)
+        R, gyro = self.orientation.update(quat_wxyz_to_matrix(sensors.imu_quat), sensors.imu_gyro)
+        self._filtered = (q, qdot, matrix_to_quat_wxyz(R), gyro)
+
+    def predict(self, sensors, joint_acc: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The a-priori (q, v) of this tick: the last estimate carried on by the accelerometer.
+        ``joint_acc``: the joint accelerations (16, rad/s^2) the controller commanded last tick, the
+        joint filter's input."""
         if self.oracle:
             truth = sensors.require_truth("the oracle state estimator")
             self.quat = np.asarray(truth.base_quat, dtype=float)
             self._truth = truth
             return self.robot.configuration(truth.base_pos, truth.base_quat, truth.q, truth.base_lin_vel,
                                             truth.base_ang_vel, truth.qdot)
-        acc_world = quat_wxyz_to_matrix(sensors.imu_quat) @ sensors.imu_acc + GRAVITY
+        self._filter(sensors, joint_acc)
+        acc_world = quat_wxyz_to_matrix(self._filtered[2]) @ sensors.imu_acc + GRAVITY
         self.kf.predict(acc_world)
         return self._configuration(sensors)
 
@@ -222,10 +256,10 @@ class BaseStateEstimator:
         return np.array(flags)
 
     def _configuration(self, sensors):
-        self.quat = np.asarray(sensors.imu_quat, dtype=float)
+        q_j, qdot_j, quat, gyro = self._filtered
+        self.quat = np.asarray(quat, dtype=float)
         self._v_world = self.kf.x[1].copy()
-        return self.robot.configuration(self.kf.x[0], sensors.imu_quat, sensors.q, self._v_world,
-                                        sensors.imu_gyro, sensors.qdot)
+        return self.robot.configuration(self.kf.x[0], quat, q_j, self._v_world, gyro, qdot_j)
 
     def estimate(self) -> dict:
         """What the controller believes (world frame): base position, velocity and orientation."""

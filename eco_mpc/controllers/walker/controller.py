@@ -113,6 +113,7 @@ class MPCWalker:
         self.speed_bias = np.zeros(2)
         self.heading_ref = 0.0
         self._tick = 0
+        self._joint_acc = None
         self._t_last = state.t
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
@@ -207,7 +208,7 @@ class MPCWalker:
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
         # the model is evaluated once, at the predicted base state; the filter then corrects from it
-        q, v = self.estimator.predict(state)
+        q, v = self.estimator.predict(state, self._joint_acc)
         self._estimate(q, v, state)
         self.estimator.correct(self.wbc.kin, v, self._stance_feet())
         a = self.cfg.dcm_filter
@@ -223,6 +224,7 @@ class MPCWalker:
         else:
             targets = self._walk(state, t)
         sol = self.wbc.solve(q, v, targets)
+        self._joint_acc = sol.qddot  # the joint filter's input next tick
         cmd = wbc_command(sol, state.q, state.qdot, self.feedback)
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
