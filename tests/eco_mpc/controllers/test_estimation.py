@@ -97,3 +97,20 @@ def test_the_walker_estimate_is_close_to_the_truth_on_a_noisy_walk():
     assert e["base_vel_xy_mps_rms"] < 0.02 and e["base_vel_z_mps_rms"] < 0.03
     assert e["tilt_deg_rms"] < 2.0  # the IMU's own tilt error, 0.5 deg per axis (1 sigma)
     assert e["estimator"] == "kalman"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("noise", [{"joint_pos_noise": 0.03}, {"euler_noise": 0.018}])
+def test_the_walker_walks_on_eco_level_sensor_noise(noise):
+    """ECO's training noise on the encoders' positions (0.03 rad) or on the IMU's orientation
+    (0.018 rad), on top of the datasheet sensors: the read-out filters hold the walker up for 10 s
+    (without them, estimator.filter_sensors=False, it fell at seeds 0, 1 and 2 within 10 s: 9.97,
+    8.99, 4.47 s and 2.35, 8.07, 2.57 s on the fault bench) and the estimate stays near the truth."""
+    from eco_mpc.runner import CommandEvent, run_controller
+
+    sim = SimConfig(sensors=SensorConfig(**noise))
+    s = run_controller(make_controller("mpc"), 10.0, seed=1, sim_config=sim, commands=[CommandEvent(0.0, 0.1)],
+                       window_start_s=5.0, record=False).summary
+    assert s["fell"] is False
+    assert s["mean_speed_mps"] == pytest.approx(0.1, abs=0.01)
+    assert s["estimation"]["tilt_deg_rms"] < 2.0
