@@ -104,8 +104,8 @@ def test_the_walker_estimate_is_close_to_the_truth_on_a_noisy_walk():
 def test_the_walker_walks_on_eco_level_sensor_noise(noise):
     """ECO's training noise on the encoders' positions (0.03 rad) or on the IMU's orientation
     (0.018 rad), on top of the datasheet sensors: the read-out filters hold the walker up for 10 s
-    (without them, estimator.filter_sensors=False, it fell at seeds 0, 1 and 2 within 10 s: 9.97,
-    8.99, 4.47 s and 2.35, 8.07, 2.57 s on the fault bench) and the estimate stays near the truth."""
+    (without them, estimator.filter_sensors=False, it fell at seeds 0, 1 and 2 within 10 s: 9.86,
+    8.86, 4.47 s and 2.35, 8.07, 2.57 s on the fault bench) and the estimate stays near the truth."""
     from eco_mpc.runner import CommandEvent, run_controller
 
     sim = SimConfig(sensors=SensorConfig(**noise))
