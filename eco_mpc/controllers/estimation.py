@@ -47,7 +47,7 @@ import numpy as np
 from eco_mpc.config import check_ranges
 from eco_mpc.controllers.sensor_filters import JointFilter, OrientationFilter
 from models import bruce_data as bd
-from models.rotations import matrix_to_quat_wxyz, quat_wxyz_to_matrix
+from models.rotations import quat_wxyz_to_matrix
 
 GRAVITY = np.array([0.0, 0.0, -bd.GRAVITY])
 
@@ -216,7 +216,9 @@ class BaseStateEstimator:
             return
         q, qdot = self.joints.update(sensors.q, sensors.qdot, joint_acc)
         R, gyro = self.orientation.update(quat_wxyz_to_matrix(sensors.imu_quat), sensors.imu_gyro)
-        self._filtered = (q, qdot, matrix_to_quat_wxyz(R), gyro)
+        # Eigen's matrix-to-quaternion (a microsecond; scipy's costs a hundred times that a tick)
+        x, y, z, w = self.robot.pin.Quaternion(R).coeffs()
+        self._filtered = (q, qdot, np.array([w, x, y, z]), gyro)
 
     def predict(self, sensors, joint_acc: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The a-priori (q, v) of this tick: the last estimate carried on by the accelerometer.
