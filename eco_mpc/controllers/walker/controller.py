@@ -132,6 +132,7 @@ class MPCWalker:
         self._tick = 0
         self._sol = None
         self._wbc_contact = None
+        self._joint_acc = None
         self._t_last = self._t_reset = state.t
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
@@ -247,7 +248,7 @@ class MPCWalker:
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
         # the model is evaluated once, at the predicted base state; the filter then corrects from it
-        q, v = self.estimator.predict(state)
+        q, v = self.estimator.predict(state, self._joint_acc)
         self._estimate(q, v, state)
         self.estimator.correct(self.wbc.kin, v, self._stance_feet())
         a = self.cfg.dcm_filter
@@ -270,6 +271,7 @@ class MPCWalker:
         if self._sol is None or self._tick % self.cfg.wbc_period == 0 or contact != self._wbc_contact:
             self._sol = self.wbc.solve(q, v, targets)
             self._wbc_contact = contact
+        self._joint_acc = self._sol.qddot  # the joint filter's input next tick
         cmd = wbc_command(self._sol, state.q, state.qdot, self.feedback)
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
