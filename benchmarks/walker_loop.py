@@ -63,9 +63,13 @@ def _replay_step_times(commands, pose, seed: int) -> np.ndarray:
     return times
 
 
-def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: str = "kalman") -> dict:
-    """Run the benchmark; returns the figures it prints (microseconds, real-time factor)."""
-    walker = make_controller("mpc", estimator={"kind": estimator})
+def run(speed: float = 0.1, duration: float = 10.0, seed: int = 0, estimator: str = "kalman",
+        filter_sensors: bool = True, wbc_period: int = 1) -> dict:
+    """Run the benchmark; returns the figures it prints (microseconds, real-time factor).
+    ``filter_sensors`` and ``wbc_period`` set the walker's fields of those names (the read-out filters,
+    the QP's period in ticks)."""
+    walker = make_controller("mpc", estimator={"kind": estimator, "filter_sensors": filter_sensors},
+                             wbc_period=wbc_period)
     log = _CommandLog(walker)
     pose = start_pose(walker)
     cpu0 = time.process_time()
@@ -107,11 +111,16 @@ def main(argv=None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--estimator", choices=("kalman", "oracle"), default="kalman",
                         help="the walker's base-state estimator (default kalman; oracle = the privileged ablation)")
+    parser.add_argument("--no-filters", action="store_true",
+                        help="switch the estimator's noise-matched read-out filters off (estimator.filter_sensors=false)")
+    parser.add_argument("--wbc-period", type=int, default=1,
+                        help="ticks between whole-body QP solves (default 1 = 1 kHz, the walker's default)")
     args = parser.parse_args(argv)
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    r = run(args.speed, args.duration, args.seed, args.estimator)
+    r = run(args.speed, args.duration, args.seed, args.estimator, not args.no_filters, args.wbc_period)
     print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed}, estimator "
-          f"{args.estimator} (load average {load}, {os.cpu_count()} CPUs)")
+          f"{args.estimator}, read-out filters {'off' if args.no_filters else 'on'}, QP every {args.wbc_period} "
+          f"tick(s) (load average {load}, {os.cpu_count()} CPUs)")
     print(f"  whole loop       real-time factor per CPU second {r['cpu_real_time_factor']:.2f}  "
           f"({r['sim_time_s']:.2f} s simulated in {r['cpu_time_s']:.2f} s of this process's CPU time; the wall-clock "
           f"figure below counts time other processes took)")
