@@ -56,10 +56,13 @@ class ViewConfig:
 
 
 def lip_height_of(summary: dict, default: float = LIP_HEIGHT_M) -> float:
-    """The CoM height (m) a run's controller walked with (its ``com_height``, else its planner's
-    ``z_com``), for the DCM's omega; ``default`` when the summary names none (a policy, a stand)."""
+    """The CoM height (m) a run's controller walked with, for the DCM's omega: the LIP height its
+    planner ran with (``controller_stats.lip_height_m``; the library gait sets its own), else its
+    configured ``com_height``, else its planner's ``z_com``; ``default`` when the summary names none
+    (a policy, a stand)."""
     cfg = (summary or {}).get("controller_config") or {}
-    for value in (cfg.get("com_height"), (cfg.get("planner") or {}).get("z_com")):
+    stats = (summary or {}).get("controller_stats") or {}
+    for value in (stats.get("lip_height_m"), cfg.get("com_height"), (cfg.get("planner") or {}).get("z_com")):
         if isinstance(value, (int, float)) and 0.05 <= value <= 2.0:
             return float(value)
     return default

@@ -219,3 +219,6 @@ def test_the_dcm_overlay_uses_the_runs_own_com_height():
     assert lip_height_of({"controller_config": {"planner": {"z_com": 0.38}}}) == 0.38
     assert lip_height_of({"controller_config": {"type": "policy"}}) == LIP_HEIGHT_M
     assert lip_height_of({}) == LIP_HEIGHT_M
+    # the height the planner ran with wins over the configured one (the library gait sets its own)
+    assert lip_height_of({"controller_config": {"com_height": 0.365},
+                          "controller_stats": {"lip_height_m": 0.41}}) == 0.41

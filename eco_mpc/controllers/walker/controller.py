@@ -159,7 +159,9 @@ class MPCWalker:
                 "controller_tick_ms": ms(self.tick_timer.summary()),
                 "planner_failures": self.planner.stats.n_failures, "forced_touchdowns": self.forced_touchdowns,
                 "rejected_estimates": self.rejected_estimates,
-                "speed_bias_mps": self.speed_bias.tolist()}
+                "speed_bias_mps": self.speed_bias.tolist(),
+                # the LIP height the planner ran with (the library gait sets its own), for the viewer's DCM
+                "lip_height_m": float(self.com_height)}
 
     # ---- estimation -------------------------------------------------------------------------
     def _estimate(self, q: np.ndarray, v: np.ndarray, sensors) -> None:

@@ -15,6 +15,7 @@ from eco_mpc.controllers.walker.library_reference import LibraryGaitSource, Step
 from eco_mpc.controllers.walker.library_swing import LibrarySwing
 from eco_mpc.registry import controller_settings, make_controller, spec_options
 from eco_mpc.runner import CommandEvent, run_controller
+from eco_mpc.viz.track import lip_height_of
 from planners.config import StepPlannerConfig
 from planners.gait.library import GaitLibrary, interpolate
 from planners.gait.mirror import mirror_legs
@@ -164,6 +165,10 @@ def test_library_gait_walks_a_few_steps_on_the_bench():
     assert s["mean_speed_mps"] > 0.05
     # it walks tall: the library's CoM height, not the DCM walker's crouch (base about 0.42 m)
     assert s["base_height_m"] > 0.45
+    # the summary states the LIP height the planner ran with, which the viewer's DCM overlay reads
+    assert s["controller_stats"]["lip_height_m"] == pytest.approx(walker.planner.config.z_com)
+    assert lip_height_of(s) == pytest.approx(walker.planner.config.z_com)
+    assert lip_height_of(s) > walker.cfg.com_height + 0.02
 
 
 @pytest.mark.slow
