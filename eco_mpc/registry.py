@@ -86,27 +86,27 @@ def controller_kind(spec: str) -> str:
                      f"'py:MODULE:FACTORY'")
 
 
-def spec_options(spec: str) -> dict:
-    """The config fields an 'mpc:FIELD=VALUE[:FIELD=VALUE...]' spec sets, as a nested section
-    ('mpc:gait=library:library.posture_weight=0.5' -> {'gait': 'library', 'library': {'posture_weight':
-    0.5}}; YAML-typed values, dotted names for sub-sections); {} for every other spec."""
+def spec_items(spec: str) -> list[str]:
+    """The 'FIELD=VALUE' items of an 'mpc:FIELD=VALUE[:FIELD=VALUE...]' spec (dotted names for
+    sub-sections), in the form of ``--set`` overrides; [] for every other spec."""
     if not spec.startswith("mpc:"):
-        return {}
-    from eco_mpc.config import ConfigError, apply_overrides
+        return []
+    from eco_mpc.config import ConfigError
 
     items = spec[4:].split(":")
     bad = [item for item in items if "=" not in item or not item.split("=", 1)[0].strip()]
     if bad:
         raise ConfigError(f"controller spec {spec!r}: expected 'mpc:FIELD=VALUE[:FIELD=VALUE...]', got {bad[0]!r}")
-    return apply_overrides({}, items)
+    return items
 
 
-def _merged(options: dict, overrides: dict) -> dict:
-    """``options`` with ``overrides`` laid over it, sub-sections merged field by field."""
-    out = dict(options)
-    for k, v in overrides.items():
-        out[k] = _merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
+def spec_options(spec: str) -> dict:
+    """The config fields an 'mpc:FIELD=VALUE[:FIELD=VALUE...]' spec sets, as a nested section
+    ('mpc:gait=library:library.posture_weight=0.5' -> {'gait': 'library', 'library': {'posture_weight':
+    0.5}}; YAML-typed values); {} for every other spec."""
+    from eco_mpc.config import apply_overrides
+
+    return apply_overrides({}, spec_items(spec))
 
 
 def settings_class(kind: str):
@@ -141,9 +141,10 @@ def controller_settings(spec: str, options: dict | None = None):
     """The validated 'controller' section for ``spec``: a typed config (StandConfig, WalkerConfig,
     PolicySettings) or, for 'py:' specs, the options dict once the factory's signature accepts them.
     Raises ConfigError naming the field."""
-    from eco_mpc.config import ConfigError, build
+    from eco_mpc.config import ConfigError, apply_overrides, build
 
-    options = _merged(dict(options or {}), spec_options(spec))
+    # the spec's own fields are set over the options, as --set overrides are
+    options = apply_overrides(dict(options or {}), spec_items(spec))
     kind = controller_kind(spec)
     if kind != "py":
         return build(settings_class(kind), options, "controller")

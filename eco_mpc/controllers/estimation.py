@@ -345,8 +345,6 @@ class MomentumObserver:
     """
 
     def __init__(self, robot, gain: float = 100.0, dt: float = 0.001):
-        self.pin = robot.pin
-        self.model = robot.model
         self.v_index = robot.v_index
         self.gain = gain
         self.dt = dt

@@ -23,28 +23,16 @@ import argparse
 import json
 import os
 import platform
-import subprocess
 import sys
 from pathlib import Path
 
+from eco_mpc.provenance import git_commit
 from rl_bridge.distill.dataset import write_json
 from rl_bridge.policies import SHIPPED_DIR, SHIPPED_FILES
 
 #: the fields every provenance.json holds
 PROVENANCE_FIELDS = ("name", "commit", "command", "config", "seeds", "samples", "total_samples",
                      "teacher_labels", "wall_s", "total_wall_s", "machine", "checkpoint", "stages")
-
-
-def _commit() -> str:
-    root = Path(__file__).resolve().parents[2]
-    try:
-        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
-                             check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return out + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def machine() -> dict:
@@ -79,7 +67,7 @@ def provenance(run: Path, name: str, checkpoint: str, command: str, acceptance: 
     samples = {s: int(progress["samples"][s]) for s in stages if s in progress["samples"]}
     wall = {k: float(v) for k, v in progress.get("wall_s", {}).items()
             if k in stages or k in (f"data_{s}" for s in stages)}
-    return {"name": name, "commit": _commit(), "command": command, "config": config,
+    return {"name": name, "commit": git_commit() or "unknown", "command": command, "config": config,
             "seeds": {"run": config["seed"], "episodes": "SeedSequence([run seed, stage, episode index])",
                       "acceptance": sorted({r["seed"] for r in acceptance}) if acceptance else []},
             "samples": samples, "total_samples": int(sum(samples.values())),

@@ -37,7 +37,8 @@ import numpy as np
 
 from eco_mpc.controllers.estimation import EstimatorConfig
 from eco_mpc.controllers.walker import MPCWalker, WalkerConfig
-from eco_mpc.controllers.walker.controller import BALANCE, WALK, _min_jerk
+from eco_mpc.controllers.walker.blend import min_jerk
+from eco_mpc.controllers.walker.controller import BALANCE, WALK
 from rl_bridge.observations import ECO_GAIT_PERIOD
 
 #: the planner's fixed step time sits this far under half a gait period (see the module docstring)
@@ -162,7 +163,7 @@ class ClockedWalker(MPCWalker):
             self._set_mode(WALK, t)
             return self._walk(state, t)
         T = self.cfg.shift_time
-        s, ds, dds = _min_jerk((t - self._shift_t0) / T)
+        s, ds, dds = min_jerk((t - self._shift_t0) / T)
         delta = self._shift_to - self._shift_from
         return self._double_stance_targets(self._shift_from + s * delta, ds / T * delta, dds / T**2 * delta)
 

@@ -29,7 +29,7 @@ import numpy as np
 from eco_mpc.actuator import ActuatorCommand
 from eco_mpc.walk_checks import check_command
 from eco_mpc.controllers.estimation import BaseStateEstimator, MomentumObserver, foot_force
-from eco_mpc.controllers.walker.blend import min_jerk as _min_jerk
+from eco_mpc.controllers.walker.blend import min_jerk
 from eco_mpc.controllers.walker.config import WalkerConfig
 from eco_mpc.controllers.walker.library_mode import library_parts
 from eco_mpc.controllers.wbc_command import wbc_command
@@ -319,7 +319,7 @@ class MPCWalker:
 
     def _shift(self, state, t: float) -> WBCTargets:
         T = self.cfg.shift_time
-        s, ds, dds = _min_jerk((t - self._shift_t0) / T)
+        s, ds, dds = min_jerk((t - self._shift_t0) / T)
         delta = self._shift_to - self._shift_from
         targets = self._double_stance_targets(self._shift_from + s * delta, ds / T * delta, dds / T**2 * delta)
         # the DCM leads the CoM: lift off as soon as it reaches the nominal start-of-step DCM, which is
