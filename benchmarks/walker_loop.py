@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from eco_mpc.config import ConfigError
 from eco_mpc.registry import make_controller, start_pose
 from eco_mpc.runner import CommandEvent, run_controller
 from eco_mpc.simulator import Simulator
@@ -117,7 +118,10 @@ def main(argv=None) -> None:
                         help="ticks between whole-body QP solves (default 1 = 1 kHz, the walker's default)")
     args = parser.parse_args(argv)
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    r = run(args.speed, args.duration, args.seed, args.estimator, not args.no_filters, args.wbc_period)
+    try:
+        r = run(args.speed, args.duration, args.seed, args.estimator, not args.no_filters, args.wbc_period)
+    except (ValueError, ConfigError) as exc:  # an out-of-range setting, named by the config
+        parser.error(str(exc))
     print(f"MPC walker loop: {args.duration:g} s walk at vx {args.speed:g} m/s, seed {args.seed}, estimator "
           f"{args.estimator}, read-out filters {'off' if args.no_filters else 'on'}, QP every {args.wbc_period} "
           f"tick(s) (load average {load}, {os.cpu_count()} CPUs)")
