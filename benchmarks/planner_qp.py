@@ -24,6 +24,8 @@ def main(argv=None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--solvers", nargs="*", default=list(DEFAULT_SOLVERS))
     args = ap.parse_args(argv)
+    if args.solves < 1:
+        ap.error(f"--solves must be at least 1, got {args.solves}")
     H, seq = record_replan_sequence(args.solves, args.seed)
     X_ref, ok_ref, _, _ = replay(H, seq, "daqp")
     print(f"{len(seq)} receding-horizon QPs (13 variables, 6 equalities, 7 two-sided rows), seed {args.seed}")
@@ -37,9 +39,12 @@ def main(argv=None) -> None:
               f"{int(np.sum(~ok)):9d} {backend.cold_retries:13d} {err:17.2e}")
     # full planner call (data update + solve + result), default back end, with the freeze window
     planner = DCMStepPlanner(StepPlannerConfig())
-    plan_offline(WALK_COMMANDS, args.solves * 0.002, planner=planner, velocity_kick_std=0.05,
+    # at least 1 s of walking, so that a short run still replans
+    plan_offline(WALK_COMMANDS, max(args.solves * 0.002, 1.0), planner=planner, velocity_kick_std=0.05,
                  dcm_noise_std=0.002, kick_interval=0.3, seed=args.seed, stop_when_idle=False)
     st = np.array(planner.stats.solve_times_s)
+    if st.size == 0:
+        raise SystemExit("the offline plan ran no planner solve: nothing to time")
     print(f"planner.solve (daqp, incl. QP update): median {np.median(st) * 1e6:.1f} us, "
           f"p99 {np.percentile(st, 99) * 1e6:.1f} us; calls {planner.stats.n_calls}, "
           f"solved {planner.stats.n_solved}, frozen {planner.stats.n_frozen}, "

@@ -29,14 +29,17 @@ from wbc.targets import SwingTarget, WBCTargets
 def record_states(robot, ticks: int):
     """(q, v) of a standing run with a push at 0.3 s, and the controller's standing targets."""
     sim = Simulator()
-    state = sim.reset("vendor_stance", seed=0)
+    truth = sim.reset("vendor_stance", seed=0)
     ctrl = BalanceController(robot)
-    ctrl.reset(state)
+    # the controller reads the sensors, as on the bench; the recorded states are the true ones
+    sensors = sim.sense()
+    ctrl.reset(sensors)
     sim.add_push(Push.from_direction(0.3, 0.1, 10.0, 0.0))
     states = []
     for _ in range(ticks):
-        states.append(robot.from_state(state))
-        state = sim.step(ctrl.step(state, state.t))
+        states.append(robot.from_state(truth))
+        truth = sim.step(ctrl.step(sensors, sensors.t))
+        sensors = sim.sense()
     return states, ctrl.targets
 
 
