@@ -239,8 +239,10 @@ class BaseStateEstimator:
         self.robot = robot
         self.oracle = self.cfg.kind == "oracle"
         self.kf = BaseKalmanFilter(self.cfg, dt)
-        self.quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self._quat_pin = None  # the tick's estimated orientation (pin.Quaternion), read by ``quat``
         self._v_world = np.zeros(3)
+        self._p_world = np.zeros(3)
         self.joints = JointFilter(robot.nv - 6, self.cfg.joint_accel_noise, dt)
         self.orientation = OrientationFilter(self.cfg.gyro_bias_walk, dt)
         self._filtered = None
@@ -281,7 +283,8 @@ class BaseStateEstimator:
         joint filter's input."""
         if self.oracle:
             truth = sensors.require_truth("the oracle state estimator")
-            self.quat = np.asarray(truth.base_quat, dtype=float)
+            self._quat = np.asarray(truth.base_quat, dtype=float)
+            self._quat_pin = None
             self._truth = truth
             return self.robot.configuration(truth.base_pos, truth.base_quat, truth.q, truth.base_lin_vel,
                                             truth.base_ang_vel, truth.qdot)
@@ -296,7 +299,7 @@ class BaseStateEstimator:
         J_c v - v_base (world axes)."""
         if self.oracle:
             return
-        rel = kin.contact_pos - self.kf.base_pos
+        rel = kin.contact_pos - self._p_world
         point_vel = (kin.Jc @ v).reshape(-1, 3) - self._v_world
         self.kf.correct(rel, point_vel, self.planted_points(rel, stance))
 
@@ -315,10 +318,19 @@ class BaseStateEstimator:
     def _configuration(self):
         # the (q, v) of this tick from the filtered read-out and the filter's base position and velocity
         q_j, qdot_j, quat, gyro = self._filtered
-        x, y, z, w = quat.coeffs().tolist()
-        self.quat = np.array([w, x, y, z])
+        self._quat_pin = quat
+        # the predicted base position and velocity, which correct() reads again
         self._v_world = self.kf.base_vel
-        return self.robot.configuration_at(quat, self.kf.base_pos, q_j, self._v_world, gyro, qdot_j)
+        self._p_world = self.kf.base_pos
+        return self.robot.configuration_at(quat, self._p_world, q_j, self._v_world, gyro, qdot_j)
+
+    @property
+    def quat(self) -> np.ndarray:
+        """The estimated base orientation of this tick, world from body, (w, x, y, z) (a new array)."""
+        if self._quat_pin is not None:
+            x, y, z, w = self._quat_pin.coeffs().tolist()
+            return np.array([w, x, y, z])
+        return self._quat.copy()
 
     def estimate(self) -> dict:
         """What the controller believes (world frame): base position, velocity and orientation."""

@@ -47,36 +47,39 @@ def noise_sigma(differences: np.ndarray, order: int = 2) -> float:
 
 class _NoiseWindow:
     """The last WINDOW differences of order ``order`` of a vector channel, and its noise estimate.
-    ``taken``: the samples pushed are already differences of that order (take none here)."""
+    ``taken``: the samples pushed are already differences of that order (take none here).
+
+    The samples are kept as they come, in rows of one buffer; the differences are taken all at once
+    when the window is full (the same arithmetic per entry as one sample at a time), and its last
+    ``order`` samples start the next window's differences."""
 
     def __init__(self, n: int, order: int, taken: bool = False):
         self.order = order
-        self.taken = taken
-        self.buf = np.zeros((WINDOW, n))
-        self.hist: list = []
+        self._lag = 0 if taken else order  # samples before the first difference
+        self.raw = np.zeros((WINDOW + self._lag, n))
         self.k = 0
         self.sigma: float | None = None
 
     def reset(self) -> None:
-        self.hist, self.k, self.sigma = [], 0, None
+        self.k, self.sigma = 0, None
 
     def push(self, x: np.ndarray) -> bool:
         """Add a sample; True when a new estimate is ready."""
-        if self.taken:
-            d = x
-        else:
-            self.hist.append(np.array(x, dtype=float))
-            if len(self.hist) <= self.order:
-                return False
-            h = self.hist
-            d = h[-1] - h[-2] if self.order == 1 else h[-1] - 2.0 * h[-2] + h[-3]
-            del h[0]
-        self.buf[self.k] = d
+        raw = self.raw
+        raw[self.k] = x
         self.k += 1
-        if self.k < WINDOW:
+        if self.k < len(raw):
             return False
-        self.k = 0
-        self.sigma = noise_sigma(self.buf, self.order)
+        lag = self._lag
+        if lag == 0:
+            d = raw
+        elif lag == 1:
+            d = raw[1:] - raw[:-1]
+        else:
+            d = raw[2:] - 2.0 * raw[1:-1] + raw[:-2]
+        self.sigma = noise_sigma(d, self.order)
+        raw[:lag] = raw[len(raw) - lag:]
+        self.k = lag
         return True
 
 
