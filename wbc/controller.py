@@ -115,6 +115,7 @@ class WholeBodyController:
         self._contact_key = None
         self._swinging = []
         self._damped = None
+        self._posture_weighted = True  # the first tick writes the posture weights
         self.last = WBCSolution(np.zeros(nv), np.zeros(bd.N_JOINTS), np.zeros((N_POINTS, 3)), np.zeros(bd.N_LEG),
                                 np.zeros(bd.N_JOINTS), False)
 
@@ -141,7 +142,10 @@ class WholeBodyController:
             self._damped = damped
         self.base_orientation.set_target(t.base_rotation(), t.base_ang_vel)
         self.posture.set_target(t.posture, t.posture_vel, t.posture_acc)
-        self.posture.weight[:] = self.config.w_posture if t.posture_weight is None else t.posture_weight
+        # the configured weights stay in place until a tick brings its own (and after it, return)
+        if t.posture_weight is not None or self._posture_weighted:
+            self.posture.weight[:] = self.config.w_posture if t.posture_weight is None else t.posture_weight
+            self._posture_weighted = t.posture_weight is not None
         self.arm_hold.set_target(t.posture)
         for side in self._swinging:
             st = t.swing[side]

@@ -332,7 +332,11 @@ class SwingFootOrientationTask(_OrientationTask):
         self._drift3 = np.zeros(3)  # Hlog3(E, w) w, then the whole drift, before its rows are taken
 
     def set_target(self, yaw: float, yaw_rate: float = 0.0) -> None:
-        self._set_rotation_target(rot_z(yaw), (0.0, 0.0, float(yaw_rate)))
+        # _set_rotation_target's result, built directly (this runs every tick of a step)
+        rate = float(yaw_rate)
+        self.rot_des = rot_z(yaw)
+        self.ang_vel_des = np.array([0.0, 0.0, rate])
+        self._turning = rate != 0.0  # NaN counts as turning, as in _set_rotation_target
 
     def compute_error(self, kin) -> np.ndarray:
         return pin.log3(self.rot_des.T @ kin.frame_placement(self.frame).rotation)[1:]

@@ -239,7 +239,7 @@ class MPCWalker:
         if self.privileged:
             return bool(state.truth.contact[_POINTS[side]].any())
         est, kin = self.cfg.estimator, self.wbc.kin
-        z = kin.contact_pos[:, 2]
+        z = kin.contact_pos[:, 2].tolist()  # floats: four scalar minima below
         i, j = (0, 2) if side == "l" else (2, 0)
         self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
         if self.swing_height > est.touchdown_height:
