@@ -47,7 +47,7 @@ UNITS: dict[str, dict[str, str]] = {
     "StepPlannerConfig": {"z_com": "m", "gravity": "m/s^2", "step_time": "s", "step_time_min": "s",
                           "step_time_max": "s", "foot_separation": "m", "reach_x": "m", "lateral_min": "m",
                           "lateral_max": "m", "max_step_yaw": "rad", "freeze_time": "s", "*": "1"},
-    "SwingConfig": {"apex_height": "m", "apex_time": "s", "touchdown_depth": "m", "late_descent_speed": "m/s",
+    "SwingConfig": {"apex_height": "m", "apex_time": "s", "touchdown_depth": "m", "late_descent_speed": "m/s", "search_speed": "m/s", "search_accel": "m/s^2",
                     "min_horizon": "s"},
     "WBCConfig": {"k_damping": "1/s", "com_kp": _TASK_KP, "com_kd": _TASK_KD, "base_kp": _TASK_KP,
                   "base_kd": _TASK_KD, "swing_kp": _TASK_KP, "swing_kd": _TASK_KD, "swing_rot_kp": _TASK_KP,

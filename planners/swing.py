@@ -8,8 +8,11 @@ segment (a quintic Hermite segment). x and y run in one segment from the current
     z_apex      = stance ankle z + apex_height      (0.035 m), t_apex = t_start + apex_time (0.10 s)
     z_touchdown = target ankle z - touchdown_depth  (the foot aims 2 mm below the ground)
 
-After t_end (late contact) x, y hold the target and z keeps descending at the constant speed
-v_late, so the curve stays C1 and the foot keeps pressing down until contact is detected.
+After t_end (late contact) x, y hold the target and z keeps descending, so that the curve stays C1
+and the foot keeps pressing down until contact is detected: from v_late it speeds up at a_search to
+the search speed v_search and then holds it (:func:`late_descent`); with v_search <= v_late it
+stays at v_late. A foot that lands where the ground is lower than planned (the downhill side of a
+sideways slope, a step down) finds it in about sqrt(2 dz / a_search) instead of dz / v_late.
 
 Re-solving starts each segment from the CURRENT DESIRED state (not the measured one), so the
 reference is C2 at every replan; with an unchanged target the re-solved curve is the same curve.
@@ -32,17 +35,22 @@ import numpy as np
 @dataclass(frozen=True)
 class SwingConfig:
     """apex_height [m] above the stance ankle, apex_time [s] after lift-off, touchdown_depth [m]
-    below the target, late_descent_speed [m/s] (touchdown vz and late descent), min_horizon [s]."""
+    below the target, late_descent_speed [m/s] (the touchdown vz, where the late descent starts),
+    search_speed [m/s] and search_accel [m/s^2] (the late descent's top speed and how fast it gets
+    there), min_horizon [s]."""
 
     apex_height: float = 0.035
     apex_time: float = 0.10
     touchdown_depth: float = 0.002
     late_descent_speed: float = 0.05
+    search_speed: float = 0.3
+    search_accel: float = 10.0
     min_horizon: float = 0.005
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("apex_height", 0.0, 0.5), ("apex_time", 0.0, 2.0),
                              ("touchdown_depth", 0.0, 0.05), ("late_descent_speed", 0.0, 2.0),
+                             ("search_speed", 0.0, 2.0), ("search_accel", 0.0, 1000.0),
                              ("min_horizon", 0.0, 0.1)):
             v = getattr(self, name)
             if not (math.isfinite(v) and lo <= v <= hi):
@@ -169,6 +177,24 @@ class BezierSegment:
         return np.ravel(pos).tolist(), np.ravel(vel).tolist(), np.ravel(acc).tolist()
 
 
+def late_descent(cfg: SwingConfig, z_touchdown: float, late_s: float) -> tuple[float, float, float]:
+    """(z, vz, az) of the ankle ``late_s`` seconds after the curve's end at z_touchdown (m, m/s, m/s^2):
+    from vz = -v0 (v0 = late_descent_speed) the descent speeds up at a = search_accel until it reaches
+    v1 = search_speed, then holds it,
+
+        z = z_td - v0 s - a s^2 / 2              for s < s1 = (v1 - v0) / a,
+        z = z_td - v0 s1 - a s1^2 / 2 - v1 (s - s1)   after,
+
+    and with v1 <= v0 (or a = 0) it stays at v0: z = z_td - v0 s."""
+    v0, v1, a = cfg.late_descent_speed, cfg.search_speed, cfg.search_accel
+    if v1 <= v0 or a <= 0.0:
+        return z_touchdown - v0 * late_s, -v0, 0.0
+    s1 = (v1 - v0) / a
+    if late_s < s1:
+        return z_touchdown - (v0 + 0.5 * a * late_s) * late_s, -(v0 + a * late_s), -a
+    return z_touchdown - (v0 + 0.5 * a * s1) * s1 - v1 * (late_s - s1), -v1, 0.0
+
+
 # --------------------------------------------------------------------------------- swing
 class _SwingBase:
     _segment = QuinticSegment
@@ -245,9 +271,9 @@ class _SwingBase:
     def _sample_lists(self, t: float) -> tuple[list, list, list]:
         """:meth:`sample` as lists of floats."""
         if t > self.t_end:
-            v = self.config.late_descent_speed
+            z, vz, az = late_descent(self.config, self.z_touchdown, t - self.t_end)
             x, y, _ = self._target_xyz
-            return [x, y, self.z_touchdown - v * (t - self.t_end)], [0.0, 0.0, -v], [0.0, 0.0, 0.0]
+            return [x, y, z], [0.0, 0.0, vz], [0.0, 0.0, az]
         pxy, vxy, axy = self._xy.sample_floats(t)
         seg_z = self._z_up if (self._z_up is not None and t < self.t_apex) else self._z_down
         pz, vz, az = seg_z.sample_floats(t)

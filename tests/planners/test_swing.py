@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from planners.swing import (BezierSegment, BezierSwing, QuinticSegment, QuinticSwing, SwingConfig,
-                            SwingTrajectory)
+                            SwingTrajectory, late_descent)
 
 CFG = SwingConfig()
 START = np.array([0.0, -0.04, 0.024])
@@ -65,15 +65,51 @@ def test_swing_boundary_conditions_and_apex(kind):
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_late_contact_keeps_descending(kind):
-    traj = kind()
+    # without the search (its speed at the landing speed) the descent holds the landing speed
+    cfg = SwingConfig(search_speed=CFG.late_descent_speed)
+    traj = kind(cfg)
     traj.start(0.0, START, TARGET, T_END, STANCE_Z)
     for dt in (0.01, 0.05):
         p, v, a = traj.sample(T_END + dt)
         np.testing.assert_allclose(p[:2], TARGET[:2])
-        assert p[2] == pytest.approx(TARGET[2] - 0.002 - CFG.late_descent_speed * dt)
-        np.testing.assert_allclose(v, [0, 0, -CFG.late_descent_speed])
+        assert p[2] == pytest.approx(TARGET[2] - 0.002 - cfg.late_descent_speed * dt)
+        np.testing.assert_allclose(v, [0, 0, -cfg.late_descent_speed])
     traj.update(T_END + 0.01, TARGET + [0.05, 0, 0], T_END + 0.05)  # too late to change anything
     np.testing.assert_allclose(traj.sample(T_END + 0.02)[0][:2], TARGET[:2])
+
+
+def test_the_late_descent_speeds_up_to_the_search_speed_by_hand():
+    """v0 = 0.05, v1 = 0.3 m/s, a = 10 m/s^2: the ramp lasts s1 = 0.025 s. At 10 ms z has dropped
+    (0.05 + 5 * 0.01) * 0.01 = 1 mm at 0.15 m/s; at 50 ms, (0.05 + 0.125) * 0.025 + 0.3 * 0.025 =
+    11.875 mm at 0.3 m/s; C1 across the end of the ramp."""
+    cfg = SwingConfig(late_descent_speed=0.05, search_speed=0.3, search_accel=10.0)
+    z, vz, az = late_descent(cfg, 0.02, 0.01)
+    assert (z, vz, az) == pytest.approx((0.02 - 0.001, -0.15, -10.0), abs=1e-12)
+    z, vz, az = late_descent(cfg, 0.02, 0.05)
+    assert (z, vz, az) == pytest.approx((0.02 - 0.011875, -0.3, 0.0), abs=1e-12)
+    below, above = late_descent(cfg, 0.0, 0.025 - 1e-9), late_descent(cfg, 0.0, 0.025 + 1e-9)
+    assert below[0] == pytest.approx(above[0], abs=1e-9) and below[1] == pytest.approx(above[1], abs=1e-7)
+    # a search speed at or below the landing speed keeps the landing speed
+    slow = SwingConfig(late_descent_speed=0.05, search_speed=0.05)
+    assert late_descent(slow, 0.0, 0.04) == pytest.approx((-0.002, -0.05, 0.0), abs=1e-12)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_late_foot_searches_faster_on_a_swing_curve(kind):
+    cfg = SwingConfig(search_speed=0.3, search_accel=10.0)
+    traj = kind(cfg)
+    traj.start(0.0, START, TARGET, T_END, STANCE_Z)
+    p, v, a = traj.sample(T_END + 0.05)
+    assert p[2] == pytest.approx(TARGET[2] - cfg.touchdown_depth + late_descent(cfg, 0.0, 0.05)[0], abs=1e-12)
+    np.testing.assert_allclose(v, [0.0, 0.0, -0.3])
+    _fd_check(traj, T_END + 0.01)
+
+
+@pytest.mark.parametrize("field, value", [("search_speed", -0.1), ("search_accel", 2000.0),
+                                          ("search_speed", float("nan"))])
+def test_bad_search_settings_are_refused(field, value):
+    with pytest.raises(ValueError, match=field):
+        SwingConfig(**{field: value})
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -11,7 +11,7 @@ lift-off ankle p_lift and lands on the target (the DCM planner's foothold at the
 height, ``touchdown_depth`` below), and it is the library's path wherever the planner agrees with
 the library. Rates: v = (R p_sw_u + b_u (d1 - d0)) / T, a = (R p_sw_uu + b_uu (d1 - d0)) / T^2.
 A target or end time moved by a replan changes d1 and T from then on. After t_end (a late contact)
-x, y hold the target and z descends at ``late_descent_speed`` until contact is detected.
+x, y hold the target and z descends as planners.swing.late_descent says until contact is detected.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 
 from eco_mpc.controllers.walker.blend import min_jerk
 from eco_mpc.controllers.walker.library_reference import LibraryGaitSource
-from planners.swing import SwingConfig
+from planners.swing import SwingConfig, late_descent
 
 
 class LibrarySwing:
@@ -55,10 +55,10 @@ class LibrarySwing:
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         T = self.t_end - self.t0
         if t >= self.t_end:
-            v = self.cfg.late_descent_speed
+            z, vz, az = late_descent(self.cfg, float(self.target[2]), t - self.t_end)
             pos = self.target.copy()
-            pos[2] -= v * (t - self.t_end)
-            return pos, np.array([0.0, 0.0, -v]), np.zeros(3)
+            pos[2] = z
+            return pos, np.array([0.0, 0.0, vz]), np.array([0.0, 0.0, az])
         u = max(t - self.t0, 0.0) / T
         s = self.table.sample(u)
         b, b_u, b_uu = min_jerk(u)
