@@ -60,11 +60,23 @@ class WalkerConfig:
     first_stance: 'r' (the left foot swings first) or 'l'.
     swing_curve: 'quintic' (power basis) or 'bezier' (Bernstein basis; the same curves for the same
         boundary data, with control points that bound the clearance).
-    speed_gain: step-to-step integral gain on the velocity error (per step, dimensionless): the
-        command handed to the planner is v_cmd + b with b <- b + speed_gain (v_cmd - v_step), v_step
-        the CoM's mean velocity over the last step in the heading frame. It removes the steady speed
-        error that the swing legs' mass and the QP's CoP choices cause in the LIP's step sizes.
-    speed_bias_max: bound on |b| per axis (m/s).
+    speed_gain: step-to-step integral gain on the forward velocity error (per step, dimensionless):
+        the forward command handed to the planner is vx_cmd + b with b <- b + speed_gain (vx_cmd -
+        vx_step), vx_step the CoM's mean velocity over the last step along the stance foot's heading.
+        It removes the steady speed error that the swing legs' mass and the QP's CoP choices cause in
+        the LIP's step sizes. The lateral channel is the path loop's (path_gain).
+    speed_bias_max: bound on |b| (m/s).
+    path_gain, path_integral_gain: k_p and k_i (per step, dimensionless) of the lateral path loop
+        (eco_mpc.controllers.walker.path_loop): the planner's lateral command gets u = -(k_p e + k_i
+        sum e) / Ts, e the cross-track offset of the ankles' midpoint from the commanded path (a line
+        from the first touchdown along the commanded heading, moving sideways at vy_cmd), taken at
+        each touchdown from the walker's own estimate. The feet land a few tenths of a degree off
+        their planned yaw and the heading loop's proportional gain leaves that offset, so a lateral
+        feedback in the stance foot's frame walks along the feet (60 s at 0.15 m/s, seeds 0-2: -0.40,
+        +0.43 and -0.33 deg off the commanded heading, by the estimate and by the truth alike); on
+        the path it does not. Poles: z^2 - (2 - k_p - k_i) z + (1 - k_p), a double pole at
+        k_i = 2 - k_p - 2 sqrt(1 - k_p) (0.027 at k_p = 0.3); path_gain = 0 turns the loop off.
+    path_correction_max: bound on |u| (m/s).
     gait: 'dcm' (the DCM planner's steps with quintic swing curves around a held posture) or
         'library' (the offline gait library's joint, CoM, attitude and swing references tracked under
         the same DCM foothold and timing feedback; see ``library`` and
@@ -93,6 +105,9 @@ class WalkerConfig:
     speed_gain: float = 0.3
     speed_bias_max: float = 0.15
     heading_gain: float = 0.5
+    path_gain: float = 0.3
+    path_integral_gain: float = 0.03
+    path_correction_max: float = 0.1
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -112,6 +127,13 @@ class WalkerConfig:
         _in(o, "speed_gain", self.speed_gain, 0.0, 1.0)
         _in(o, "speed_bias_max", self.speed_bias_max, 0.0, 0.3)
         _in(o, "heading_gain", self.heading_gain, 0.0, 1.0)
+        _in(o, "path_gain", self.path_gain, 0.0, 1.0)
+        _in(o, "path_integral_gain", self.path_integral_gain, 0.0, 0.2)
+        _in(o, "path_correction_max", self.path_correction_max, 0.0, 0.3)
+        if self.path_integral_gain > 0.0 and self.path_gain == 0.0:
+            # z^2 - (2 - k_i) z + 1: poles on the unit circle, an undamped oscillation of the offset
+            raise ValueError(f"{o}.path_integral_gain={self.path_integral_gain} needs path_gain > 0 "
+                             "(an integral-only path loop does not damp)")
         if self.swing_curve not in ("quintic", "bezier"):
             raise ValueError(f"{o}.swing_curve must be 'quintic' or 'bezier', got {self.swing_curve!r}")
         if self.gait not in GAITS:

@@ -32,6 +32,7 @@ from eco_mpc.controllers.estimation import BaseStateEstimator, MomentumObserver,
 from eco_mpc.controllers.walker.blend import min_jerk
 from eco_mpc.controllers.walker.config import WalkerConfig
 from eco_mpc.controllers.walker.library_mode import library_parts
+from eco_mpc.controllers.walker.path_loop import PathLoop
 from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
@@ -86,6 +87,7 @@ class MPCWalker:
         self.speed_gain, self.speed_bias_max = (lib.speed_gain, lib.speed_bias_max) if lib else (
             cfg.speed_gain, cfg.speed_bias_max)
         self.posture = bd.POSES[cfg.posture].copy() if lib is None else lib.posture
+        self.path = PathLoop(cfg.path_gain, cfg.path_integral_gain, cfg.path_correction_max, self.step_time)
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
@@ -160,6 +162,7 @@ class MPCWalker:
                 "planner_failures": self.planner.stats.n_failures, "forced_touchdowns": self.forced_touchdowns,
                 "rejected_estimates": self.rejected_estimates,
                 "speed_bias_mps": self.speed_bias.tolist(),
+                "path_offset_m": self.path.offset, "path_correction_mps": self.path.correction,
                 # the LIP height the planner ran with (the library gait sets its own), for the viewer's DCM
                 "lip_height_m": float(self.com_height)}
 
@@ -312,6 +315,7 @@ class MPCWalker:
         self.command = self.cfg.command_filter * self.command_target
         heading = self.foot_yaw[side]
         self.heading_ref = heading
+        self.path.reset()
         self._shift_from = self.com[:2].copy()
         self._shift_to = self.planner.nominal_dcm(self.ankle[side][:2], side, 0.0, heading, tuple(self.command))
         self._shift_t0 = t
@@ -370,6 +374,8 @@ class MPCWalker:
         self.actual_footsteps.append({"side": side, "x": float(self.ankle[side][0]), "y": float(self.ankle[side][1]),
                                       "yaw": float(self.foot_yaw[side]), "t": float(t), "forced": forced})
         self._update_speed_bias(t)
+        # the step that ended was walked at self.command: the path advanced sideways at its vy
+        self.path.touchdown(0.5 * (self.ankle["l"][:2] + self.ankle["r"][:2]), t, self.heading_ref, self.command[1])
         a = self.cfg.command_filter
         self.command = (1.0 - a) * self.command + a * self.command_target
         if self.stop_requested and np.all(np.abs(self.command) < 1e-3):
@@ -381,21 +387,25 @@ class MPCWalker:
         self._begin_step(t, side)
 
     def _plan_command(self) -> tuple:
+        """The planner's (vx, vy, yaw_rate) in the stance foot's heading frame: the command, the forward
+        speed bias, the path loop's lateral correction (on the commanded heading's left axis, rotated
+        into this frame) and the heading feedback."""
         cfg = self.cfg
         heading_error = math.remainder(self.heading_ref - self.heading, math.tau)
         yaw_rate = self.command[2] + cfg.heading_gain * heading_error / self.step_time
-        return (self.command[0] + self.speed_bias[0], self.command[1] + self.speed_bias[1], yaw_rate)
+        ux, uy = self.path.command_in(self.heading, self.heading_ref)
+        return (self.command[0] + self.speed_bias[0] + ux, self.command[1] + self.speed_bias[1] + uy, yaw_rate)
 
     def _update_speed_bias(self, t: float) -> None:
-        """Integral step-to-step speed feedback (see WalkerConfig.speed_gain)."""
+        """Integral step-to-step forward speed feedback (see WalkerConfig.speed_gain); the lateral
+        channel is the path loop's (path_loop.PathLoop), so speed_bias[1] stays 0."""
         duration = t - self.t_step
         if duration <= 1e-3:
             return
         c, s = math.cos(self.heading), math.sin(self.heading)
-        v_world = (self.com[:2] - self._com_at_step) / duration
-        v_head = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
-        self.speed_bias = np.clip(self.speed_bias + self.speed_gain * (self.command[:2] - v_head),
-                                  -self.speed_bias_max, self.speed_bias_max)
+        vx, vy = ((self.com[:2] - self._com_at_step) / duration).tolist()
+        b = self.speed_bias[0] + self.speed_gain * (self.command[0] - (c * vx + s * vy))
+        self.speed_bias[0] = min(max(b, -self.speed_bias_max), self.speed_bias_max)
 
     def _walk(self, state, t: float) -> WBCTargets:
         cfg = self.cfg
