@@ -74,7 +74,10 @@ def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth
     values = dict.fromkeys(_ENERGY_KEYS)
     values.update(mean_speed_mps=None, mean_lateral_speed_mps=None, path_distance_m=None, lateral_drift_m=None)
     if window_truth is not None and meter.steps > 0:
-        heading0 = yaw_of(window_truth.base_quat)
+        # the lateral drift's straight line: the window's mean heading over its first second (PathMeter)
+        heading0 = path.reference_heading
+        if heading0 is None:
+            heading0 = yaw_of(window_truth.base_quat)
         d = truth.base_pos[:2] - window_truth.base_pos[:2]
         forward = path.forward_m
         energy = meter.summary(distance_m=max(forward, 0.0), mass_kg=mass)
@@ -83,7 +86,7 @@ def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth
         values["mean_lateral_speed_mps"] = path.lateral_m / meter.duration_s
         values["path_distance_m"] = forward
         c, s = np.cos(heading0), np.sin(heading0)
-        # sideways displacement in the window's initial heading frame, less what vy commanded; a
+        # sideways displacement in the window's reference heading frame, less what vy commanded; a
         # turning run has no straight line to drift from, so it reports none
         t0 = window_truth.t
         turn_deg = np.degrees(_commanded_integral(events, t0, truth.t, "yaw_rate"))
@@ -177,13 +180,30 @@ class PathMeter:
     """Distance along the path, integrated every physics step from the true base velocity (world
     frame) and heading: forward on the instantaneous heading, lateral on the instantaneous left axis.
     With MuJoCo's position update from the new velocity, a straight run's forward distance equals its
-    displacement along the heading to round-off."""
+    displacement along the heading to round-off.
+
+    It also keeps the window's reference heading for the lateral drift: the direction of the mean of
+    the heading unit vectors over the window's first ``reference_s`` seconds (two or more gait cycles).
+    The pelvis yaws back and forth with every step (a few tenths of a degree), so its heading at one
+    instant is off the walking direction by up to that much, which over a long run reads as drift
+    (0.5 deg over 90 m is 0.8 m)."""
+
+    reference_s = 1.0
 
     def __init__(self, dt: float):
         self.dt = float(dt)
         self.forward_m = 0.0
         self.lateral_m = 0.0
         self.steps = 0
+        self._reference_steps = max(1, int(round(self.reference_s / self.dt)))
+        self._heading_sum = [0.0, 0.0]
+
+    @property
+    def reference_heading(self) -> float | None:
+        """The window's reference heading (rad, world yaw), None before the first step."""
+        if self.steps == 0:
+            return None
+        return math.atan2(self._heading_sum[1], self._heading_sum[0])
 
     def update(self, base_quat, base_lin_vel) -> None:
         """One step: the base orientation (w, x, y, z) and velocity (m/s, world) after it. The heading
@@ -195,6 +215,9 @@ class PathMeter:
         vx, vy = float(base_lin_vel[0]), float(base_lin_vel[1])
         self.forward_m += (c * vx + s * vy) * self.dt
         self.lateral_m += (c * vy - s * vx) * self.dt
+        if self.steps < self._reference_steps:
+            self._heading_sum[0] += c
+            self._heading_sum[1] += s
         self.steps += 1
 
 

@@ -38,6 +38,21 @@ def test_full_turns_and_straight_lines():
     assert back.forward_m == pytest.approx(-0.6) and back.steps == 4000
 
 
+def test_the_drift_reference_is_the_mean_heading_not_one_instant_of_the_sway():
+    """A base walking straight along 0.3 rad while its heading sways +-0.5 deg with each 0.56 s
+    gait cycle: the reference heading is within the average's residue of 0.3 rad (at most
+    A P / (pi T) = 1.6 mrad over the first 1 s), where one instant can be 8.7 mrad off."""
+    dt, sway, period, yaw0 = 0.001, math.radians(0.5), 0.56, 0.3
+    meter = PathMeter(dt)
+    for k in range(5000):
+        t = (k + 1) * dt
+        yaw = yaw0 + sway * math.sin(2 * math.pi * (t / period + 0.25))  # starts at a sway peak
+        meter.update(np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]),
+                     np.array([0.1 * math.cos(yaw0), 0.1 * math.sin(yaw0), 0.0]))
+    assert abs(meter.reference_heading - yaw0) < sway * period / (math.pi * PathMeter.reference_s)
+    assert PathMeter(dt).reference_heading is None
+
+
 def test_runner_reports_path_speed_and_lateral_speed():
     # a sideways shove on a standing robot that also turns it a little: the runner's figures are the
     # per-tick projections of the recorded ground truth, from the window start on
