@@ -37,6 +37,14 @@ class LibraryTrackingConfig:
         None keeps it): with the straight library knee a stiff height task amplifies the estimator's
         height noise through a near-singular knee (measured at 0.1 m/s, seed 0, posture weight 1:
         2.47 W at 100, 2.19 W at 10).
+    roll_kp, roll_kd: the base orientation task's roll gains in library mode (1/s^2, 1/s; None keeps
+        WBCConfig's base_kp[0], base_kd[0]: 1000 and 50); pitch and yaw keep theirs. The straight
+        library knee leaves the lateral balance to the hip rolls, and a stiff roll task turns every
+        touchdown's lateral weight transfer into hip-roll work: at 0.1 m/s (seed 0, 20 s) 2.64 W with
+        1000 and 50, 2.04 W with 300 and 70 (the roll overdamped, zeta = 70 / (2 sqrt 300) = 2.0); the
+        hip rolls' share fell from 1.03 to 0.70 W and the knees' from 0.73 to 0.51 W. Softer still
+        walks but no better (200 and 70: 2.06 W), stiffer fell (400 and 70 at seed 1), and softening
+        the pitch too costs speed and power at 0.2 m/s (300 and 70 on both: 3.11 W, pitch kept: 2.82 W).
     step_time_margin: the planner's step-time bounds around the nominal step time T:
         [T - margin, T + margin] (s).
     select_by: 'step_length' (a step tracks the gait of the step length it takes at the library's
@@ -63,6 +71,8 @@ class LibraryTrackingConfig:
     com_height: float | None = None
     step_time: float | None = 0.28
     com_z_weight: float | None = 10.0
+    roll_kp: float | None = 300.0
+    roll_kd: float | None = 70.0
     step_time_margin: float = 0.06
     select_by: str = "step_length"
     rise_time: float = 1.0
@@ -74,7 +84,8 @@ class LibraryTrackingConfig:
                              ("speed_gain", 0.0, 1.0), ("speed_bias_max", 0.0, 0.3), ("posture_kp", 0.0, 1e5),
                              ("posture_kd", 0.0, 1e5),
                              ("foot_separation", 0.0, 0.3), ("com_height", 0.25, 0.45),
-                             ("step_time", 0.15, 0.8), ("com_z_weight", 0.0, 1e6)):
+                             ("step_time", 0.15, 0.8), ("com_z_weight", 0.0, 1e6),
+                             ("roll_kp", 0.0, 1e5), ("roll_kd", 0.0, 1e5)):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"{o}.{name}={v} is outside [{lo}, {hi}]")

@@ -40,6 +40,9 @@ def library_parts(cfg: WalkerConfig) -> LibraryParts | None:
     source = LibraryGaitSource(lib)
     changes = {k: v for k, v in (("w_posture", lib.posture_weight), ("posture_kp", lib.posture_kp),
                                  ("posture_kd", lib.posture_kd), ("w_com_z", lib.com_z_weight)) if v is not None}
+    for gains, value in (("base_kp", lib.roll_kp), ("base_kd", lib.roll_kd)):
+        if value is not None:   # roll only: pitch and yaw keep the QP's gains
+            changes[gains] = (float(value), *getattr(cfg.wbc, gains)[1:])
     wbc = replace(cfg.wbc, **changes)
     # double support keeps the one weight (wbc.w_posture); single support weights the legs apart
     source.set_posture_weights(wbc.w_posture, wbc.w_posture if lib.stance_posture_weight is None

@@ -44,6 +44,23 @@ def test_gait_field_defaults_to_dcm_and_is_validated():
     assert library_parts(WalkerConfig()) is None
 
 
+def test_library_roll_gains_replace_only_the_roll_of_the_base_task():
+    base = WalkerConfig()
+    parts = library_parts(WalkerConfig(gait="library", library=LibraryTrackingConfig(roll_kp=250.0, roll_kd=60.0)))
+    assert parts.wbc.base_kp == (250.0, *base.wbc.base_kp[1:])
+    assert parts.wbc.base_kd == (60.0, *base.wbc.base_kd[1:])
+    kept = library_parts(WalkerConfig(gait="library", library=LibraryTrackingConfig(roll_kp=None, roll_kd=None)))
+    assert kept.wbc.base_kp == base.wbc.base_kp and kept.wbc.base_kd == base.wbc.base_kd
+    # the DCM walker's QP is not touched by the library's settings
+    assert make_controller("mpc").wbc.config.base_kp == base.wbc.base_kp
+    lib = LibraryTrackingConfig()
+    assert make_controller("mpc:gait=library").wbc.config.base_kd[0] == lib.roll_kd
+    with pytest.raises(ValueError, match="roll_kd"):
+        LibraryTrackingConfig(roll_kd=-1.0)
+    with pytest.raises(ValueError, match="roll_kp"):
+        LibraryTrackingConfig(roll_kp=float("nan"))
+
+
 def test_registry_spelling_sets_walker_fields():
     assert spec_options("mpc") == {}
     assert spec_options("mpc:gait=library:library.posture_weight=0.5") == {
