@@ -18,7 +18,10 @@ class LibraryTrackingConfig:
         (seed 2) weight 1 walked at 0.108 m/s, weight 0.1 at 0.149 (0.189 with the speed feedback
         below); weight 0.01 walks but at 3.1-3.8 W at 0.1 m/s.
     stance_posture_weight: the stance leg's rows in single support (its joints are set by the CoM and
-        the foot, so a strong posture there fights the CoM task); None: posture_weight.
+        the foot, so a strong posture there fights the CoM task); None: posture_weight. With the
+        roll gains below, 0.15 (or 0.2 with com_z_weight 1) lowers the power at 0.1 m/s (seeds 0-2,
+        20 s: 1.96-2.03 W, or 1.78-1.91 W, against 2.04-2.08 W) but the sweep then holds back the pace
+        at 0.2 m/s (seed 1: 0.171, or 0.158 m/s, outside 10 %), so the default keeps one weight.
     posture_kp, posture_kd: that task's gains (1/s^2, 1/s); None keeps WBCConfig's.
     track_base_attitude: the base roll and pitch references come from the gait (else level).
     track_com_height: the CoM height profile above the stance ankle comes from the gait (else the
@@ -36,7 +39,9 @@ class LibraryTrackingConfig:
     com_z_weight: the QP's CoM height weight in library mode (WBCConfig.w_com_z, 100 by default;
         None keeps it): with the straight library knee a stiff height task amplifies the estimator's
         height noise through a near-singular knee (measured at 0.1 m/s, seed 0, posture weight 1:
-        2.47 W at 100, 2.19 W at 10).
+        2.47 W at 100, 2.19 W at 10). Lower still trades 0.2 m/s for 0.1 m/s (with the roll gains
+        below, 20 s): 3 gives 1.98-2.01 W at 0.1 m/s (seeds 0-2) but fell at 0.2 m/s (seed 0); 1
+        gives 1.94-1.96 W but walks 0.174 m/s at 0.2 m/s (seed 1).
     roll_kp, roll_kd: the base orientation task's roll gains in library mode (1/s^2, 1/s; None keeps
         WBCConfig's base_kp[0], base_kd[0]: 1000 and 50); pitch and yaw keep theirs. The straight
         library knee leaves the lateral balance to the hip rolls, and a stiff roll task turns every
