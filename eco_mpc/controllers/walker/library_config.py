@@ -18,7 +18,10 @@ class LibraryTrackingConfig:
         (seed 2) weight 1 walked at 0.108 m/s, weight 0.1 at 0.149 (0.189 with the speed feedback
         below); weight 0.01 walks but at 3.1-3.8 W at 0.1 m/s.
     stance_posture_weight: the stance leg's rows in single support (its joints are set by the CoM and
-        the foot, so a strong posture there fights the CoM task); None: posture_weight.
+        the foot, so a strong posture there fights the CoM task); None: posture_weight. With the
+        roll gains below, 0.15 (or 0.2 with com_z_weight 1) lowers the power at 0.1 m/s (seeds 0-2,
+        20 s: 1.96-2.03 W, or 1.78-1.91 W, against 2.04-2.08 W) but the sweep then holds back the pace
+        at 0.2 m/s (seed 1: 0.171, or 0.158 m/s, outside 10 %), so the default keeps one weight.
     posture_kp, posture_kd: that task's gains (1/s^2, 1/s); None keeps WBCConfig's.
     track_base_attitude: the base roll and pitch references come from the gait (else level).
     track_com_height: the CoM height profile above the stance ankle comes from the gait (else the
@@ -36,7 +39,17 @@ class LibraryTrackingConfig:
     com_z_weight: the QP's CoM height weight in library mode (WBCConfig.w_com_z, 100 by default;
         None keeps it): with the straight library knee a stiff height task amplifies the estimator's
         height noise through a near-singular knee (measured at 0.1 m/s, seed 0, posture weight 1:
-        2.47 W at 100, 2.19 W at 10).
+        2.47 W at 100, 2.19 W at 10). Lower still trades 0.2 m/s for 0.1 m/s (with the roll gains
+        below, 20 s): 3 gives 1.98-2.01 W at 0.1 m/s (seeds 0-2) but fell at 0.2 m/s (seed 0); 1
+        gives 1.94-1.96 W but walks 0.174 m/s at 0.2 m/s (seed 1).
+    roll_kp, roll_kd: the base orientation task's roll gains in library mode (1/s^2, 1/s; None keeps
+        WBCConfig's base_kp[0], base_kd[0]: 1000 and 50); pitch and yaw keep theirs. The straight
+        library knee leaves the lateral balance to the hip rolls, and a stiff roll task turns every
+        touchdown's lateral weight transfer into hip-roll work: at 0.1 m/s (seed 0, 20 s) 2.64 W with
+        1000 and 50, 2.04 W with 300 and 70 (the roll overdamped, zeta = 70 / (2 sqrt 300) = 2.0); the
+        hip rolls' share fell from 1.03 to 0.70 W and the knees' from 0.73 to 0.51 W. Softer still
+        walks but no better (200 and 70: 2.06 W), stiffer fell (400 and 70 at seed 1), and softening
+        the pitch too costs speed and power at 0.2 m/s (300 and 70 on both: 3.11 W, pitch kept: 2.82 W).
     step_time_margin: the planner's step-time bounds around the nominal step time T:
         [T - margin, T + margin] (s).
     select_by: 'step_length' (a step tracks the gait of the step length it takes at the library's
@@ -63,6 +76,8 @@ class LibraryTrackingConfig:
     com_height: float | None = None
     step_time: float | None = 0.28
     com_z_weight: float | None = 10.0
+    roll_kp: float | None = 300.0
+    roll_kd: float | None = 70.0
     step_time_margin: float = 0.06
     select_by: str = "step_length"
     rise_time: float = 1.0
@@ -74,7 +89,8 @@ class LibraryTrackingConfig:
                              ("speed_gain", 0.0, 1.0), ("speed_bias_max", 0.0, 0.3), ("posture_kp", 0.0, 1e5),
                              ("posture_kd", 0.0, 1e5),
                              ("foot_separation", 0.0, 0.3), ("com_height", 0.25, 0.45),
-                             ("step_time", 0.15, 0.8), ("com_z_weight", 0.0, 1e6)):
+                             ("step_time", 0.15, 0.8), ("com_z_weight", 0.0, 1e6),
+                             ("roll_kp", 0.0, 1e5), ("roll_kd", 0.0, 1e5)):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"{o}.{name}={v} is outside [{lo}, {hi}]")
