@@ -93,6 +93,26 @@ def dcm_propagate(xi0, cop, t, omega: float):
     return cop + (xi0 - cop) * np.exp(wt)
 
 
+def effective_cop(xi0, xi1, t, omega: float):
+    """The constant CoP [m] that carries the DCM from ``xi0`` to ``xi1`` in ``t`` seconds.
+
+    Inverting xi(t) = p + (xi0 - p) exp(omega t) for p:
+
+        p = (xi1 - xi0 E) / (1 - E),   E = exp(omega t)
+
+    On a real robot this is the effective centroidal moment pivot of the interval: the CoP plus
+    what the swing leg's and the trunk's angular momentum add to it, i.e. the point the LIP must use
+    to reproduce the measured DCM motion. An error e in xi1 moves p by e / (E - 1), so the interval
+    must be long against 1 / omega (a 0.28 s step at omega = 5.2 gives E - 1 = 3.3).
+    """
+    _check_omega(omega)
+    t = float(t)
+    if not (t > 0.0 and math.isfinite(t)):
+        raise ValueError(f"t must be a positive duration in seconds, got {t!r}")
+    e = math.exp(omega * t)
+    return (np.asarray(xi1, dtype=float) - np.asarray(xi0, dtype=float) * e) / (1.0 - e)
+
+
 def dcm_jump_from_impulse(impulse, mass: float, omega: float):
     """DCM jump [m] from a horizontal impulse J [N s] at the CoM: dv = J/m, d xi = J / (m omega)."""
     _check_omega(omega)

@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 
 from models.bruce_data import total_mass
 from planners.lip import (com_propagate, dcm_from_com, dcm_jump_from_impulse, dcm_propagate,
-                          impulse_from_dcm_jump, instantaneous_capture_point, lip_omega,
+                          effective_cop, impulse_from_dcm_jump, instantaneous_capture_point, lip_omega,
                           nominal_dcm_offset, nominal_step)
 
 W = lip_omega(0.365)
@@ -101,3 +101,19 @@ def test_impulse_dcm_jump():
     jump = dcm_from_com(c, cd + np.array([1.0 / m, 0.0]), W) - dcm_from_com(c, cd, W)
     np.testing.assert_allclose(jump, [float(dcm_jump_from_impulse(1.0, m, W)), 0.0], atol=1e-15)
 
+
+
+def test_effective_cop_inverts_the_dcm_motion_by_hand():
+    # omega t = ln 2: E = 2, so p = (xi1 - 2 xi0) / (1 - 2) = 2 xi0 - xi1; xi0 = 1, xi1 = 3 gives p = -1
+    # (check: -1 + (1 - (-1)) * 2 = 3)
+    assert effective_cop(1.0, 3.0, 1.0, math.log(2.0)) == pytest.approx(-1.0)
+    # and it recovers the CoP that dcm_propagate ran with, per axis
+    p, xi0, omega = np.array([0.003, -0.001]), np.array([-0.02, 0.03]), 5.18
+    xi1 = dcm_propagate(xi0, p, 0.28, omega)
+    np.testing.assert_allclose(effective_cop(xi0, xi1, 0.28, omega), p, atol=1e-12)
+
+
+@pytest.mark.parametrize("t", [0.0, -0.1, float("nan")])
+def test_effective_cop_refuses_an_empty_interval(t):
+    with pytest.raises(ValueError, match="positive duration"):
+        effective_cop(0.0, 0.0, t, 5.0)
