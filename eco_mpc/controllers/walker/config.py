@@ -82,6 +82,30 @@ class WalkerConfig:
         the same DCM foothold and timing feedback; see ``library`` and
         eco_mpc.controllers.walker.library_reference).
     library: the library mode's settings (used when gait = 'library').
+    cmp_offset_gain: per-step low-pass gain (0: off) of the effective CMP offset d along the stance foot.
+        The planner's LIP takes the CoP at the stance ankle; the DCM measured over each step says where it
+        really was: p = (xi_end - xi_0 E) / (1 - E), E = exp(omega T), from xi_0 at cmp_fit_delay into the
+        step to xi_end at its touchdown, T apart (planners.lip.effective_cop), and
+        d <- d + gain (d_step - d), d_step the heading-frame x of
+        p - p_ankle clipped to the foot's support [-COP_BACKWARD, COP_FORWARD] (models.bruce_data). The
+        planner then plans about p_ankle + R(heading) [d, 0] and the swing ankle lands at the planned
+        point - R(heading_1) [d, 0], so each step's DCM divergence is taken about the point it actually
+        diverges from. Measured in the MuJoCo bench: d = -2 to -9 mm (behind the ankle), which speeds a
+        forward walk and slows a backward one by d (E - 1) / T = 0.02-0.1 m/s.
+    cmp_fit_delay: how long after a touchdown the fit starts (s): the weight moves onto the new foot and
+        the impact settles first; a fit from the touchdown itself weighs that transient by E / (E - 1) =
+        1.3 and read -15 mm at 0.3 m/s, where the planner needed about -4 mm (0.25 m/s instead of 0.30).
+    swing_pitch_compensation: the swing ankle's touchdown height is raised by the drop of the foot's lowest
+        contact point below a flat sole (ankle z - lowest point z - SOLE_DEPTH, from the kinematics at each
+        re-plan), so that the lowest point and not a flat
+        sole reaches the ground at the planned time; the swing foot's pitch lags by 2-4 deg (toe up
+        forward, toe down backward), which otherwise puts the heel down early or the toe down early
+        and lightly.
+    land_at_planned_time: from the planned end of the step on, a swing foot whose lowest point is within
+        the estimator's touchdown height of the stance foot's counts as landed without the force test (the
+        force test rejects scuffs before the planned touchdown; after it, a foot resting on the ground
+        with its toe unloaded would otherwise stay a swing foot while the DCM runs on, up to the late
+        touchdown). The three apply to the DCM gait; the library gait keeps its own swing and timing.
     heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
         the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
         yaw tracking lag does not accumulate into a heading error.
@@ -108,6 +132,10 @@ class WalkerConfig:
     path_gain: float = 0.3
     path_integral_gain: float = 0.03
     path_correction_max: float = 0.1
+    cmp_offset_gain: float = 0.3
+    cmp_fit_delay: float = 0.06
+    swing_pitch_compensation: bool = True
+    land_at_planned_time: bool = True
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -134,6 +162,11 @@ class WalkerConfig:
             # z^2 - (2 - k_i) z + 1: poles on the unit circle, an undamped oscillation of the offset
             raise ValueError(f"{o}.path_integral_gain={self.path_integral_gain} needs path_gain > 0 "
                              "(an integral-only path loop does not damp)")
+        _in(o, "cmp_offset_gain", self.cmp_offset_gain, 0.0, 1.0)
+        _in(o, "cmp_fit_delay", self.cmp_fit_delay, 0.0, 0.1)
+        for name in ("swing_pitch_compensation", "land_at_planned_time"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{o}.{name} must be true or false, got {getattr(self, name)!r}")
         if self.swing_curve not in ("quintic", "bezier"):
             raise ValueError(f"{o}.swing_curve must be 'quintic' or 'bezier', got {self.swing_curve!r}")
         if self.gait not in GAITS:

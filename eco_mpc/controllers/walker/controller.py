@@ -9,6 +9,11 @@ then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans 
 torques every ``wbc_period`` ticks and on each change of the contact phase (holding them between).
 While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
+The planner itself plans about the step's effective CMP, the stance ankle shifted along the foot by
+the offset that the measured DCM motion of the past steps shows (WalkerConfig.cmp_offset_gain); the
+swing ankle's landing height allows for the swing foot's pitch, and a foot that is down at the
+planned touchdown time counts as landed (WalkerConfig.swing_pitch_compensation,
+land_at_planned_time).
 
 With ``gait = 'library'`` the same machine tracks the offline gait library: its step timing, foothold
 separation and CoM height set the planner's nominal settings, and each single-support tick's posture,
@@ -38,6 +43,7 @@ from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from models.rotations import rot_z, yaw_of_matrix
 from planners.footstep_planner import DCMStepPlanner
+from planners.lip import effective_cop
 from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
 from wbc.feedback import JointFeedback
@@ -88,6 +94,10 @@ class MPCWalker:
             cfg.speed_gain, cfg.speed_bias_max)
         self.posture = bd.POSES[cfg.posture].copy() if lib is None else lib.posture
         self.path = PathLoop(cfg.path_gain, cfg.path_integral_gain, cfg.path_correction_max, self.step_time)
+        # the DCM gait's corrections of the LIP's contact model (the library gait keeps its own)
+        self.cmp_offset_gain = cfg.cmp_offset_gain if lib is None else 0.0
+        self.pitch_compensation = cfg.swing_pitch_compensation and lib is None
+        self.land_at_planned_time = cfg.land_at_planned_time and lib is None
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
@@ -130,6 +140,7 @@ class MPCWalker:
         self.mode_log.append((state.t, BALANCE))
         self.command = np.zeros(3)
         self.speed_bias = np.zeros(2)
+        self.cmp_offset = 0.0
         self.heading_ref = 0.0
         self._tick = 0
         self._sol = None
@@ -163,6 +174,7 @@ class MPCWalker:
                 "rejected_estimates": self.rejected_estimates,
                 "speed_bias_mps": self.speed_bias.tolist(),
                 "path_offset_m": self.path.offset, "path_correction_mps": self.path.correction,
+                "cmp_offset_m": float(self.cmp_offset),
                 # the LIP height the planner ran with (the library gait sets its own), for the viewer's DCM
                 "lip_height_m": float(self.com_height)}
 
@@ -247,6 +259,8 @@ class MPCWalker:
         self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
         if self.swing_height > est.touchdown_height:
             return False  # still in the air by the kinematics: the force estimate is not needed
+        if self.land_at_planned_time and state.t - self.t_step >= self.plan.step_duration:
+            return True  # down at the planned time: a toe resting on the floor carries too little to feel
         self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
         return self.swing_force_z > est.touchdown_force
 
@@ -343,6 +357,7 @@ class MPCWalker:
         self.heading = self.foot_yaw[stance]
         self.t_step = t
         self._com_at_step = self.com[:2].copy()
+        self._cmp_fit = None  # (t, xi) where this step's CMP fit starts, cmp_fit_delay into the step
         self._replan(0.0)
         if self.library is not None:
             self.library.source.begin_step(self.command[0], stance, self.ankle[stance], self.heading)
@@ -353,22 +368,41 @@ class MPCWalker:
         """Re-solve the step plan; a read-out the planner refuses (non-finite) keeps the previous
         plan and is counted, so a bad tick never ends a run from inside the controller."""
         try:
-            self.plan = self.planner.solve(self.xi, self.p_stance, self.stance, tau, self.heading,
-                                           self._plan_command())
+            self.plan = self.planner.solve(self.xi, self._along(self.p_stance, self.heading, self.cmp_offset),
+                                           self.stance, tau, self.heading, self._plan_command())
         except ValueError:
             self.rejected_estimates += 1
             if self.plan is None:
                 raise
 
+    @staticmethod
+    def _along(p: np.ndarray, heading: float, d: float) -> np.ndarray:
+        """p + d [cos(heading), sin(heading)]: the point d metres along a foot of that heading (m)."""
+        return np.array([p[0] + d * math.cos(heading), p[1] + d * math.sin(heading)])
+
+    def _landing_ankle(self) -> np.ndarray:
+        """The swing ankle's landing xy (m): the planner's foothold is the next step's effective CMP,
+        ``cmp_offset`` ahead of its ankle along the planned heading."""
+        return self._along(self.plan.footholds[0], float(self.plan.headings[0]), -self.cmp_offset)
+
+    def _sole_drop(self) -> float:
+        """How far (m) the swing foot's lowest contact point hangs below a flat sole at this tick's
+        kinematics: ankle z - lowest point z - SOLE_DEPTH (0 for a flat foot, about 0.05 sin(pitch)
+        with the toe down, 0.035 sin(-pitch) with the heel down)."""
+        i = 0 if self.swing == "l" else 2
+        z = self.wbc.kin.contact_pos[i:i + 2, 2].tolist()
+        return float(self.ankle[self.swing][2]) - min(z) - bd.SOLE_DEPTH
+
     def _swing_target(self) -> np.ndarray:
-        p1 = self.plan.footholds[0]
-        return np.array([p1[0], p1[1], self.stance_z])
+        x, y = self._landing_ankle().tolist()
+        z = self.stance_z + (self._sole_drop() if self.pitch_compensation else 0.0)
+        return np.array([x, y, z])
 
     def _touchdown(self, state, t: float, forced: bool) -> None:
         self.steps += 1
         self.forced_touchdowns += int(forced)
         side = self.swing
-        p1 = self.plan.footholds[0]
+        p1 = self._landing_ankle()
         self.planned_footsteps.append({"side": side, "x": float(p1[0]), "y": float(p1[1]),
                                        "yaw": float(self.plan.headings[0]), "t": float(t)})
         self.actual_footsteps.append({"side": side, "x": float(self.ankle[side][0]), "y": float(self.ankle[side][1]),
@@ -376,6 +410,7 @@ class MPCWalker:
         self._update_speed_bias(t)
         # the step that ended was walked at self.command: the path advanced sideways at its vy
         self.path.touchdown(0.5 * (self.ankle["l"][:2] + self.ankle["r"][:2]), t, self.heading_ref, self.command[1])
+        self._update_cmp_offset(t)
         a = self.cfg.command_filter
         self.command = (1.0 - a) * self.command + a * self.command_target
         if self.stop_requested and np.all(np.abs(self.command) < 1e-3):
@@ -407,6 +442,19 @@ class MPCWalker:
         b = self.speed_bias[0] + self.speed_gain * (self.command[0] - (c * vx + s * vy))
         self.speed_bias[0] = min(max(b, -self.speed_bias_max), self.speed_bias_max)
 
+    def _update_cmp_offset(self, t: float) -> None:
+        """Per-step estimate of the effective CMP's offset along the stance foot (see
+        WalkerConfig.cmp_offset_gain): the constant CoP that carried the filtered DCM from
+        cmp_fit_delay into the step to now (planners.lip.effective_cop), in the stance heading frame,
+        clipped to the foot."""
+        if self.cmp_offset_gain == 0.0 or self._cmp_fit is None or t - self._cmp_fit[0] <= 1e-3:
+            return
+        t0, xi0 = self._cmp_fit
+        p = effective_cop(xi0, self.xi, t - t0, self.omega) - self.p_stance
+        d = math.cos(self.heading) * float(p[0]) + math.sin(self.heading) * float(p[1])
+        d = min(max(d, -bd.COP_BACKWARD), bd.COP_FORWARD)
+        self.cmp_offset += self.cmp_offset_gain * (d - self.cmp_offset)
+
     def _walk(self, state, t: float) -> WBCTargets:
         cfg = self.cfg
         tau = t - self.t_step
@@ -424,6 +472,8 @@ class MPCWalker:
         elif self._tick % cfg.replan_period == 0:
             self._replan(tau)
             self.swing_curve.update(t, self._swing_target(), self.t_step + self.plan.step_duration)
+        if self._cmp_fit is None and tau >= cfg.cmp_fit_delay:
+            self._cmp_fit = (t, self.xi.copy())
         pos, vel, acc = self.swing_curve.sample(t)
         w2 = self.omega ** 2
         # plain floats for the few scalar products below (numpy scalars cost more than the math)

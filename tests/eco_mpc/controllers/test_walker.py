@@ -12,6 +12,7 @@ import pytest
 from eco_mpc.registry import make_controller
 from eco_mpc.runner import CommandEvent, run_controller
 from eco_mpc.controllers.walker import MPCWalker, WalkerConfig
+from models import bruce_data as bd
 
 GOLDEN = Path(__file__).parent / "golden" / "walk_vx0.10_seed0.json"
 
@@ -76,7 +77,7 @@ def test_the_qp_runs_every_wbc_period_ticks_and_on_contact_changes():
     walker.set_command(0.1)
     solves_before, expected, changes = walker.wbc.solve_count, 0, 0
     prev_contact, prev_tau = None, None
-    for k in range(1500):
+    for k in range(2500):  # 2.5 s: enough steps for a phase change to fall on an odd tick
         tick = walker._tick
         cmd = walker.step(sensors, sensors.t)
         contact = walker._wbc_contact
@@ -102,6 +103,15 @@ def test_config_is_validated():
         WalkerConfig(com_height=1.0)
     cfg = WalkerConfig(com_height=0.36)
     assert cfg.planner.z_com == pytest.approx(0.36)  # one height for the LIP and the QP
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("cmp_offset_gain", 1.5, "cmp_offset_gain"), ("cmp_fit_delay", 0.2, "cmp_fit_delay"),
+    ("land_at_planned_time", "yes", "land_at_planned_time must be true or false"),
+    ("swing_pitch_compensation", 1, "swing_pitch_compensation must be true or false")])
+def test_contact_model_settings_are_validated(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        WalkerConfig(**{field: value})
 
 
 GOLDEN_SEED, GOLDEN_DURATION_S, GOLDEN_SPEED = 0, 3.0, 0.1
@@ -239,3 +249,41 @@ def test_ankles_and_foot_yaws_are_read_from_the_ticks_own_kinematics():
     walker._ankle_now = None
     with pytest.raises(RuntimeError, match="updated after its estimate"):
         walker.ankle  # noqa: B018 - a read at another state refuses
+
+
+def test_swing_target_is_the_planned_cmp_less_the_offset_raised_by_the_sole_drop():
+    """The planner's foothold is the next step's effective CMP: the ankle lands cmp_offset behind it
+    along the planned heading, and its height is raised by the drop of the foot's lowest point."""
+    from eco_mpc.simulator import Simulator
+
+    sim = Simulator()
+    sim.reset("vendor_stance", 0)
+    walker = MPCWalker()
+    walker.reset(sim.sense())
+    walker._begin_step(0.0, "r")  # standing flat: the left foot is the swing foot
+    assert abs(walker._sole_drop()) < 1e-3  # flat sole: the contact points are SOLE_DEPTH below the ankle
+    walker.cmp_offset = -0.006
+    h = float(walker.plan.headings[0])
+    p1 = walker.plan.footholds[0]
+    target = walker._swing_target()
+    assert target[0] == pytest.approx(p1[0] + 0.006 * np.cos(h), abs=1e-12)
+    assert target[1] == pytest.approx(p1[1] + 0.006 * np.sin(h), abs=1e-12)
+    z = walker.wbc.kin.contact_pos[0:2, 2]
+    drop = walker.ankle["l"][2] - z.min() - bd.SOLE_DEPTH
+    assert target[2] == pytest.approx(walker.stance_z + drop, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_walks_backward_at_the_commanded_speed():
+    """Seed 1 at -0.15 m/s: without the effective-CMP offset and the planned-time landing it walked at
+    -0.129 m/s with 0.058 m of lateral drift over this window (and fell at 7.4 s before the swing's
+    search descent); it now holds the speed within 10 %."""
+    walker = make_controller("mpc")
+    r = run_controller(walker, 10.0, seed=1, commands=[CommandEvent(0.0, -0.15)], window_start_s=4.0,
+                       record=False)
+    s = r.summary
+    assert s["fell"] is False
+    assert s["mean_speed_mps"] == pytest.approx(-0.15, rel=0.10)
+    assert abs(s["lateral_drift_m"]) < 0.05
+    assert s["controller_stats"]["forced_touchdowns"] == 0
+    assert -bd.COP_BACKWARD <= s["controller_stats"]["cmp_offset_m"] <= bd.COP_FORWARD  # on the foot
