@@ -39,7 +39,7 @@ UNITS: dict[str, dict[str, str]] = {
     "StandConfig": {"kp": _GAIN_KP, "kd": _GAIN_KD},
     "WalkerConfig": {"com_height": "m", "shift_time": "s", "replan_period": "ticks (1 ms)",
                      "wbc_period": "ticks (1 ms)", "speed_bias_max": "m/s", "stand_com_offset_x": "m",
-                     "path_correction_max": "m/s",
+                     "path_correction_max": "m/s", "late_touchdown_s": "s",
                      "cmp_offset_gain": "1", "cmp_fit_delay": "s", "swing_pitch_compensation": "",
                      "land_at_planned_time": "", "*": "1"},
     "LibraryTrackingConfig": {"directory": "", "posture_weight": "1", "stance_posture_weight": "1",
