@@ -123,7 +123,7 @@ def jlog3(rot) -> np.ndarray:
     return pin.Jlog3(rot)
 
 
-def log3_drift(rot, w, e=None) -> np.ndarray:
+def log3_drift(rot, w, e=None, out=None) -> np.ndarray:
     """The velocity-product term of d2/dt2 log3(R) for Rdot = R [w]x (body-frame rate w, rad/s):
 
         d2/dt2 log3(R) = jlog3(R) wdot + log3_drift(R, w),   log3_drift = (d/dt jlog3(R)) w
@@ -131,12 +131,17 @@ def log3_drift(rot, w, e=None) -> np.ndarray:
     (rad/s^2). Pinocchio's Hlog3(R, w) w above |log3(R)| = 1e-3 rad; below, where Pinocchio 4.1's
     Hlog3 is not defined at the identity and off by up to half of the term, the series
     (e x w) x w / 6 (e = log3(R), relative error under 5e-4 there). ``e``: log3(R) if known.
+    ``out``: a (3,) float array to write the result into (returned), for a caller that keeps one.
     """
     w = np.asarray(w, dtype=float)
     e = pin.log3(rot) if e is None else e
     if float(e @ e) >= 1e-6:
-        return pin.Hlog3(rot, w) @ w
-    return np.cross(np.cross(e, w), w) / 6.0
+        return np.matmul(pin.Hlog3(rot, w), w, out=out)
+    drift = np.cross(np.cross(e, w), w) / 6.0
+    if out is None:
+        return drift
+    out[:] = drift
+    return out
 
 
 def skew(v) -> np.ndarray:

@@ -25,21 +25,12 @@ from abc import ABC, abstractmethod
 import numpy as np
 import pinocchio as pin
 
-from models.rotations import rot_z
+from models.rotations import log3_drift, rot_z
 from wbc.kinematics import ANKLE_FRAMES, SOLE_FRAMES
 
 
 _LOCAL = pin.ReferenceFrame.LOCAL
 _frame_jacobian, _frame_acceleration = pin.getFrameJacobian, pin.getFrameAcceleration
-
-
-def _write_log3_drift(rot: np.ndarray, w: np.ndarray, e: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """models.rotations.log3_drift(rot, w, e) written into ``out`` (3,), which it returns: the same
-    arithmetic without the argument conversion, for float arrays (rad/s^2)."""
-    if float(e @ e) >= 1e-6:
-        return np.matmul(pin.Hlog3(rot, w), w, out=out)
-    out[:] = np.cross(np.cross(e, w), w) / 6.0
-    return out
 
 
 def _vec(value, dim: int, label: str) -> np.ndarray:
@@ -239,7 +230,7 @@ class BaseOrientationTask(_OrientationTask):
         err[:] = e
         jl = pin.Jlog3(E)
         jac[:, 3:6] = jl
-        _write_log3_drift(E, kin.v[3:6], e, drift)
+        log3_drift(E, kin.v[3:6], e, out=drift)
         if self._turning:
             np.matmul(jl, E.T @ self.ang_vel_des, out=xdot)
         else:
@@ -332,11 +323,8 @@ class SwingFootOrientationTask(_OrientationTask):
         self._drift3 = np.zeros(3)  # Hlog3(E, w) w, then the whole drift, before its rows are taken
 
     def set_target(self, yaw: float, yaw_rate: float = 0.0) -> None:
-        # _set_rotation_target's result, built directly (this runs every tick of a step)
-        rate = float(yaw_rate)
-        self.rot_des = rot_z(yaw)
-        self.ang_vel_des = np.array([0.0, 0.0, rate])
-        self._turning = rate != 0.0  # NaN counts as turning, as in _set_rotation_target
+        # an array, which _set_rotation_target takes without a conversion (this runs every tick)
+        self._set_rotation_target(rot_z(yaw), np.array([0.0, 0.0, float(yaw_rate)]))
 
     def compute_error(self, kin) -> np.ndarray:
         return pin.log3(self.rot_des.T @ kin.frame_placement(self.frame).rotation)[1:]
@@ -351,7 +339,7 @@ class SwingFootOrientationTask(_OrientationTask):
         jl = pin.Jlog3(E)
         jl_yz = jl[1:]
         np.matmul(jl_yz, jw, out=jac)
-        a = _write_log3_drift(E, jw @ kin.v, e, self._drift3)
+        a = log3_drift(E, jw @ kin.v, e, out=self._drift3)
         a += jl @ _frame_acceleration(model, data, fid, _LOCAL).angular
         drift[:] = a[1:]
         if self._turning:
