@@ -70,6 +70,8 @@ def main(argv=None) -> None:
     parser.add_argument("--solvers", nargs="*", default=list(SOLVERS),
                         help=f"back ends: {', '.join(SOLVERS)} or qpsolvers:<name>")
     args = parser.parse_args(argv)
+    if args.ticks < 1:
+        parser.error(f"--ticks must be at least 1, got {args.ticks}")
     for name in args.solvers:
         check_solver_name(name, "--solvers")
     robot = PinocchioRobot()

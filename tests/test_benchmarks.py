@@ -27,7 +27,11 @@ def test_a_benchmark_runs_on_short_settings(module, argv, expected, capsys):
         assert line in out, f"benchmarks.{module} did not print {line!r}:\n{out}"
 
 
-def test_a_benchmark_refuses_a_bad_setting(capsys):
+@pytest.mark.parametrize("module, argv, message", [
+    ("planner_qp", ["--solves", "0"], "--solves must be at least 1"),
+    ("wbc_qp", ["--ticks", "0"], "--ticks must be at least 1"),
+])
+def test_a_benchmark_refuses_a_bad_setting(module, argv, message, capsys):
     with pytest.raises(SystemExit):
-        importlib.import_module("benchmarks.planner_qp").main(["--solves", "0"])
-    assert "--solves must be at least 1" in capsys.readouterr().err
+        importlib.import_module(f"benchmarks.{module}").main(argv)
+    assert message in capsys.readouterr().err
