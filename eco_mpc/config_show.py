@@ -77,6 +77,8 @@ UNITS: dict[str, dict[str, str]] = {
     # the learning algorithm's parts are dimensionless throughout
     "PPOConfig": {"*": "1"}, "MirrorConfig": {"*": "1"}, "MultiplierConfig": {"*": "1"},
     "ShapingConfig": {"*": "1"}, "P3OConfig": {"*": "1"}, "IPOConfig": {"*": "1"}, "CRPOConfig": {"*": "1"},
+    "WarmStartConfig": {"critic_warmup_iterations": "iterations", "bc_decay_iterations": "iterations",
+                        "bc_weight": "1"},
 }
 
 #: fields the command line owns (set by its own options), left out of the sections

@@ -91,6 +91,15 @@ def _add_training_options(p: argparse.ArgumentParser) -> None:
                    help="ppo_shaped only: reward weight mu_e on the per-step energy cost (J per step)")
     p.add_argument("--actor-hidden", type=_int_list, default=(512, 256, 128))
     p.add_argument("--critic-hidden", type=_int_list, default=(768, 256, 128))
+    p.add_argument("--init-actor", default="",
+                   help="start from this checkpoint's actor (a path, or a shipped policy name such as bc)")
+    p.add_argument("--init-std", type=float, default=1.0, help="initial action std (action units)")
+    p.add_argument("--critic-warmup", type=int, default=0,
+                   help="first iterations in which only the critics learn (the actor is frozen)")
+    p.add_argument("--bc-weight", type=float, default=0.0,
+                   help="initial weight of behaviour cloning toward the initial actor (0: off)")
+    p.add_argument("--bc-decay", type=int, default=100,
+                   help="iterations after the warm-up over which --bc-weight falls linearly to 0")
     p.add_argument("--save-interval", type=int, default=50, help="checkpoint every N iterations")
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     p.add_argument("--physics-threads", type=int, default=2, help="threads stepping MuJoCo")
@@ -110,6 +119,9 @@ FLAG_FIELDS = {
     "multiplier_lr": "algorithm.multiplier.lr", "energy_weight": "algorithm.shaping.cost_weights",
     "steps_per_env": "runner.num_steps_per_env", "save_interval": "runner.save_interval",
     "actor_hidden": "runner.actor_hidden", "critic_hidden": "runner.critic_hidden", "device": "runner.device",
+    "init_actor": "runner.init_actor", "init_std": "runner.init_std",
+    "critic_warmup": "algorithm.warm_start.critic_warmup_iterations", "bc_weight": "algorithm.warm_start.bc_weight",
+    "bc_decay": "algorithm.warm_start.bc_decay_iterations",
 }
 
 
@@ -167,6 +179,7 @@ def build_algorithm_config(args, episode_steps: int, values: dict | None = None)
 
     from rl_bridge.algorithms import default_config
     from rl_bridge.algorithms.config import AlgorithmConfig, PPOConfig, ShapingConfig
+    from rl_bridge.algorithms.warm_start import WarmStartConfig
     from rl_bridge.env.costs import COST_NAMES, energy_limit_for_estimate
 
     base = default_config(args.algo)
@@ -179,6 +192,8 @@ def build_algorithm_config(args, episode_steps: int, values: dict | None = None)
             parts["mirror"] = dataclasses.replace(base.mirror, limit=args.mirror_limit)
         kind = args.multiplier or base.multiplier.kind
         parts["multiplier"] = dataclasses.replace(base.multiplier, kind=kind, lr=args.multiplier_lr)
+        parts["warm_start"] = WarmStartConfig(critic_warmup_iterations=args.critic_warmup,
+                                              bc_weight=args.bc_weight, bc_decay_iterations=args.bc_decay)
         if args.algo == "ppo_shaped":
             parts["shaping"] = ShapingConfig(cost_weights=(args.energy_weight,))
         cfg = default_config(args.algo, **parts)
@@ -193,7 +208,8 @@ def build_runner_config(args, out: Path, values: dict | None = None):
     try:
         base = RunnerConfig(num_steps_per_env=args.steps_per_env, save_interval=args.save_interval,
                             out_dir=str(out), device=args.device, progress=not args.no_progress,
-                            actor_hidden=args.actor_hidden, critic_hidden=args.critic_hidden)
+                            actor_hidden=args.actor_hidden, critic_hidden=args.critic_hidden,
+                            init_std=args.init_std, init_actor=args.init_actor)
     except ValueError as exc:
         raise ConfigError(f"runner: {exc}") from exc
     runner = (values or {}).get("runner") or {}
@@ -250,6 +266,25 @@ def check_resume_sizes(path, actor_critic) -> None:
                               f"pass {flag} {hint} (and the same observation and cost settings)")
 
 
+def check_init_actor(path, actor_hidden) -> None:
+    """Refuse, before anything is built, an --init-actor that is not a checkpoint with an actor of the
+    hidden sizes this run builds (the runner checks the input and output sizes again)."""
+    from rl_bridge.networks import linear_sizes
+    from rl_bridge.policies import check_checkpoint, check_policy_path, detect_format, load_checkpoint
+
+    try:
+        file = check_policy_path(path)
+        if detect_format(file) != "checkpoint":
+            raise ConfigError(f"--init-actor {file} is an exported policy; give a torch checkpoint (.pt) of the "
+                              f"actor to start from")
+        hidden = linear_sizes(check_checkpoint(load_checkpoint(file), file), "actor")[1:-1]
+    except (OSError, KeyError, ValueError) as exc:
+        raise ConfigError(f"--init-actor: {exc}") from None
+    if tuple(hidden) != tuple(actor_hidden):
+        raise ConfigError(f"--init-actor {file}: its actor's hidden layers are {hidden}, this run builds "
+                          f"{list(actor_hidden)}; pass --actor-hidden {','.join(map(str, hidden))}")
+
+
 def check_train_out(args) -> Path:
     """--out of a training: not a file; an earlier run only with --resume (continue) or --overwrite."""
     from eco_mpc.outputs import TRAIN_FILES, check_run_dir, clear_run_files
@@ -274,6 +309,8 @@ def check_training(args):
     runner_cfg = build_runner_config(args, Path(args.out), values)
     if args.resume:
         check_resume(args.resume, args.algo)
+    if runner_cfg.init_actor:
+        check_init_actor(runner_cfg.init_actor, runner_cfg.actor_hidden)
     return env_cfg, alg_cfg, runner_cfg, limit
 
 

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from rl_bridge.constraints.checks import check_choice, check_range
 from rl_bridge.constraints.cost_estimators import CostConfig
 from rl_bridge.constraints.mirror_loss import MirrorConfig
+from rl_bridge.algorithms.warm_start import WarmStartConfig
 from rl_bridge.constraints.multipliers import MultiplierConfig
 
 LR_SCHEDULES = ("fixed", "adaptive")
@@ -154,11 +155,12 @@ class AlgorithmConfig:
     p3o: P3OConfig = field(default_factory=P3OConfig)
     ipo: IPOConfig = field(default_factory=IPOConfig)
     crpo: CRPOConfig = field(default_factory=CRPOConfig)
+    warm_start: WarmStartConfig = field(default_factory=WarmStartConfig)
 
     def __post_init__(self):
         parts = {"ppo": PPOConfig, "costs": CostConfig, "mirror": MirrorConfig,
                  "multiplier": MultiplierConfig, "shaping": ShapingConfig, "p3o": P3OConfig,
-                 "ipo": IPOConfig, "crpo": CRPOConfig}
+                 "ipo": IPOConfig, "crpo": CRPOConfig, "warm_start": WarmStartConfig}
         for name, cls in parts.items():
             if not isinstance(getattr(self, name), cls):
                 raise ValueError(f"AlgorithmConfig.{name} must be a {cls.__name__}, "

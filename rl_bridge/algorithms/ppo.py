@@ -10,6 +10,10 @@ Per iteration the runner calls::
 Loss minimized by plain PPO on each mini-batch::
 
     -mean(min(r A, clip(r) A)) + c_v L_V - c_H H [+ w_m C2 with the mirror cost as a fixed penalty]
+        [+ w_k L_BC, the decaying behaviour-cloning term of a warm start]
+
+During a warm start's critic warm-up only ``c_v L_V`` (and the cost critic's loss) is minimized
+(:mod:`rl_bridge.algorithms.warm_start`).
 
 with ``L_V`` the (clipped) critic loss and ``H`` the policy entropy. Subclasses replace the policy
 term (:meth:`PPO.policy_objective`) and use the hooks :meth:`PPO.before_policy_step` /
@@ -26,6 +30,7 @@ from torch import nn
 
 from rl_bridge.algorithms.config import AlgorithmConfig
 from rl_bridge.algorithms.losses import clipped_surrogate_loss, gaussian_kl, value_loss
+from rl_bridge.algorithms.warm_start import WarmStart
 from rl_bridge.constraints.cost_estimators import EpisodeCostTracker, normalize_cost_advantages
 from rl_bridge.constraints.mirror_loss import MirrorLoss
 from rl_bridge.storage import RolloutStorage
@@ -72,6 +77,7 @@ class PPO:
         if self.use_cost_critic and getattr(actor_critic, "num_costs", 0) != self.num_costs:
             raise ValueError(f"CostConfig.advantage='critic' needs an ActorCritic with num_costs="
                              f"{self.num_costs}, got {getattr(actor_critic, 'num_costs', 0)}")
+        self.warm_start = WarmStart(self.actor_critic.actor, cfg.warm_start)
         self.learning_rate = cfg.ppo.learning_rate
         self.optimizer = torch.optim.Adam(self.actor_critic.parameters(), lr=self.learning_rate)
         self.generator = torch.Generator().manual_seed(cfg.ppo.seed)
@@ -208,6 +214,27 @@ class PPO:
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
 
+    def _policy_loss(self, batch: dict, adapt_lr: bool = True):
+        """The policy part of one mini-batch's loss: (objective [+ mirror penalty], entropy, KL to the
+        rollout's policy, the batch mirror cost or None, the objective's metrics); ``adapt_lr``: let
+        the adaptive schedule see this batch's KL."""
+        p = self.config.ppo
+        dist = self.actor_critic.distribution(batch["observations"])
+        log_prob = dist.log_prob(batch["actions"]).sum(-1)
+        entropy = dist.entropy().sum(-1).mean()
+        with torch.no_grad():
+            kl = float(gaussian_kl(batch["action_mean"], batch["action_sigma"], dist.mean, dist.stddev))
+        if p.schedule == "adaptive" and adapt_lr:
+            self._adapt_learning_rate(kl)
+        ratio = torch.exp(log_prob - batch["actions_log_prob"])
+        mirror_cost = (self.mirror(self.actor_critic.act_inference, batch["observations"])
+                       if self.mirror is not None else None)
+        policy_loss, info = self.policy_objective(ratio, batch["advantages"], batch["cost_advantages"],
+                                                  mirror_cost)
+        if mirror_cost is not None and self.config.mirror.mode == "penalty":
+            policy_loss = policy_loss + self.config.mirror.weight * mirror_cost
+        return policy_loss, entropy, kl, mirror_cost, info
+
     def update(self) -> dict[str, float]:
         """One learning iteration over the stored rollout; returns averaged metrics.
 
@@ -220,34 +247,37 @@ class PPO:
         storage = self._require_storage()
         p = self.config.ppo
         self.measured = self.measure_constraints()
-        self.before_policy_step()
+        # a warm start's critic warm-up: only the critics learn; multipliers and the learning rate
+        # schedule wait for the first policy step (the frozen actor's KL is zero)
+        critic_only = self.warm_start.critic_only(self.iteration)
+        bc_weight = self.warm_start.bc_weight(self.iteration)
+        if not critic_only:
+            self.before_policy_step()
         sums: dict[str, float] = defaultdict(float)
         count = 0
         for batch in storage.mini_batch_generator(p.num_mini_batches, p.num_learning_epochs, self.generator):
-            dist = self.actor_critic.distribution(batch["observations"])
-            log_prob = dist.log_prob(batch["actions"]).sum(-1)
-            entropy = dist.entropy().sum(-1).mean()
-            with torch.no_grad():
-                kl = float(gaussian_kl(batch["action_mean"], batch["action_sigma"], dist.mean, dist.stddev))
-            if p.schedule == "adaptive":
-                self._adapt_learning_rate(kl)
-            ratio = torch.exp(log_prob - batch["actions_log_prob"])
-            mirror_cost = (self.mirror(self.actor_critic.act_inference, batch["observations"])
-                           if self.mirror is not None else None)
-            policy_loss, info = self.policy_objective(ratio, batch["advantages"], batch["cost_advantages"],
-                                                      mirror_cost)
-            if mirror_cost is not None and self.config.mirror.mode == "penalty":
-                policy_loss = policy_loss + self.config.mirror.weight * mirror_cost
+            # in the warm-up the policy terms are evaluated for the metrics only, without gradient
+            with torch.set_grad_enabled(not critic_only):
+                policy_loss, entropy, kl, mirror_cost, info = self._policy_loss(batch, adapt_lr=not critic_only)
+                bc = (self.warm_start.bc_loss(self.actor_critic.act_inference, batch["observations"])
+                      if self.warm_start.reference is not None else None)
             values = self.actor_critic.evaluate(batch["critic_observations"]).reshape(-1)
             v_loss = value_loss(values, batch["values"], batch["returns"], p.clip_param,
                                 p.use_clipped_value_loss)
-            loss = policy_loss + p.value_loss_coef * v_loss - p.entropy_coef * entropy
+            if critic_only:
+                loss = p.value_loss_coef * v_loss
+            else:
+                loss = policy_loss + p.value_loss_coef * v_loss - p.entropy_coef * entropy
             if self.use_cost_critic:
                 cost_values = self.actor_critic.evaluate_cost(batch["critic_observations"])
                 cv_loss = value_loss(cost_values, batch["cost_values"], batch["cost_returns"], p.clip_param,
                                      p.use_clipped_value_loss)
                 loss = loss + self.config.costs.value_loss_coef * cv_loss
                 sums["loss/cost_value"] += float(cv_loss.detach())
+            if bc is not None:
+                if bc_weight > 0.0:
+                    loss = loss + bc_weight * bc
+                sums["loss/bc"] += float(bc.detach())
             self.optimizer.zero_grad()
             loss.backward()
             nn.utils.clip_grad_norm_(self.actor_critic.parameters(), p.max_grad_norm)
@@ -261,12 +291,15 @@ class PPO:
             for k, v in info.items():
                 sums[k] += float(v)
             count += 1
-        self.after_policy_step()
+        if not critic_only:
+            self.after_policy_step()
         storage.clear()
         self._returns_ready = False
         self.iteration += 1
         metrics = {k: v / count for k, v in sums.items()}
         metrics["learning_rate"] = self.learning_rate
+        metrics["bc_weight"] = bc_weight
+        metrics["critic_only"] = float(critic_only)
         metrics["action_std"] = float(self.actor_critic.std.detach().mean())
         limits = dict(zip(self.config.costs.names, self.config.costs.limits))
         if self.mirror is not None:
@@ -303,6 +336,7 @@ class PPO:
             "generator_state": self.generator.get_state(),
             "cost_tracker": self.cost_tracker.state_dict() if self.cost_tracker is not None else None,
             "algorithm_state": self.algorithm_state(),
+            "warm_start": self.warm_start.state_dict(),
         }
 
     def load_state_dict(self, state: dict, load_optimizer: bool = True) -> None:
@@ -321,3 +355,4 @@ class PPO:
         if state.get("cost_tracker") is not None and self.cost_tracker is not None:
             self.cost_tracker.load_state_dict(state["cost_tracker"])
         self.load_algorithm_state(state.get("algorithm_state", {}))
+        self.warm_start.load_state_dict(state.get("warm_start", {}))

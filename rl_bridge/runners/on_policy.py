@@ -36,6 +36,11 @@ class RunnerConfig:
     """Runner settings: steps per env per iteration (ECO code: 60), checkpoint interval (iterations),
     output directory, torch device, episode-statistics window, progress bar on/off.
 
+    ``init_actor``: a policy checkpoint (a path, or the name of a shipped policy such as ``bc``) whose
+    actor weights the run starts from, e.g. a distilled student; its std is not taken (``init_std``
+    sets it). Empty: a freshly initialised actor. See :mod:`rl_bridge.algorithms.warm_start` for the
+    critic warm-up and the behaviour-cloning term that usually go with it.
+
     ``update_threads``: torch CPU threads during the learning update only (0: as set for the process;
     the physics threads are idle then, so the update may take every core while the rollout keeps one
     inference thread). ``update_bf16``: run the update's forward and backward passes under CPU bf16
@@ -52,6 +57,7 @@ class RunnerConfig:
     actor_hidden: tuple[int, ...] = (512, 256, 128)
     critic_hidden: tuple[int, ...] = (768, 256, 128)
     init_std: float = 1.0
+    init_actor: str = ""
     update_threads: int = 0
     update_bf16: bool = False
 
@@ -73,8 +79,32 @@ class RunnerConfig:
             raise ValueError(f"RunnerConfig.update_threads must be an integer in [0, 256], got {self.update_threads!r}")
         if not isinstance(self.update_bf16, bool):
             raise ValueError(f"RunnerConfig.update_bf16 must be true or false, got {self.update_bf16!r}")
+        if not isinstance(self.init_actor, str):
+            raise ValueError(f"RunnerConfig.init_actor must be a path or a shipped policy name, got {self.init_actor!r}")
         if not (0.0 < self.init_std <= 10.0):
             raise ValueError(f"RunnerConfig.init_std={self.init_std} is outside (0, 10]")
+
+
+def load_actor_weights(actor_critic: ActorCritic, path: str | Path) -> Path:
+    """Copy the ``actor.*`` weights of the checkpoint at ``path`` (or of the shipped policy of that
+    name) into ``actor_critic``; returns the file read. ValueError naming both layer lists when the
+    sizes differ; the critics and the std are left as they are."""
+    from rl_bridge.networks import linear_sizes
+    from rl_bridge.policies import check_checkpoint, check_policy_path, detect_format, load_checkpoint
+
+    file = check_policy_path(path)
+    if detect_format(file) != "checkpoint":
+        raise ValueError(f"init actor {file}: an exported policy (TorchScript or ONNX); a run starts from the "
+                         f"weights of a torch checkpoint (.pt with 'model_state_dict')")
+    saved = check_checkpoint(load_checkpoint(file), file)
+    actor = {k[len("actor."):]: v for k, v in saved.items() if k.startswith("actor.")}
+    built = linear_sizes(actor_critic.state_dict(), "actor")
+    have = linear_sizes(saved, "actor")
+    if have != built:
+        raise ValueError(f"init actor {file}: its actor has layers {have}, this run builds {built} (observation "
+                         f"size, --actor-hidden and the action size must match)")
+    actor_critic.actor.load_state_dict(actor)
+    return file
 
 
 class OnPolicyRunner:
@@ -97,6 +127,9 @@ class OnPolicyRunner:
                              f"{env.cost_names}")
         self.actor_critic = ActorCritic(env.num_obs, env.num_critic_obs, env.num_actions, cfg.actor_hidden,
                                         cfg.critic_hidden, num_costs=num_costs, init_std=cfg.init_std)
+        if cfg.init_actor:
+            # before the algorithm is built: a warm start's behaviour-cloning reference is this actor
+            load_actor_weights(self.actor_critic, cfg.init_actor)
         self.alg = make_algorithm(algorithm, self.actor_critic, alg_config, ECO_OBS_MIRROR, ACTION_MIRROR,
                                   self.device)
         self.alg.init_storage(env.num_envs, cfg.num_steps_per_env, (env.num_obs,), (env.num_critic_obs,),

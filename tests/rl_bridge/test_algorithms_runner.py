@@ -1,5 +1,6 @@
 """The runner-facing interface: act / process_env_step / compute_returns / update / checkpoints."""
 
+import copy
 import io
 import math
 
@@ -7,6 +8,7 @@ import pytest
 import torch
 
 from rl_bridge.algorithms import ALGORITHMS, AlgorithmConfig, PPOConfig, ShapingConfig, make_algorithm
+from rl_bridge.algorithms.warm_start import WarmStartConfig
 from rl_bridge.constraints import CostConfig, MirrorConfig, MultiplierConfig, normalize_cost_advantages
 from rl_bridge.networks import ActorCritic
 from rl_bridge.storage import discounted_cost_returns, gae
@@ -21,8 +23,9 @@ def neg(x):
     return -x
 
 
-def build(name, num_costs_net=0, costs=COSTS, **parts):
-    torch.manual_seed(0)
+def build(name, num_costs_net=0, costs=COSTS, seed=0, **parts):
+    if seed is not None:
+        torch.manual_seed(seed)
     ac = ActorCritic(OBS, CRITIC_OBS, ACT, actor_hidden=(8,), critic_hidden=(8,), num_costs=num_costs_net)
     mirror = MirrorConfig(mode="penalty" if name in ("ppo", "ppo_shaped") else "constraint")
     parts.setdefault("ppo", PPOConfig(learning_rate=1e-3, num_mini_batches=2))
@@ -186,3 +189,48 @@ def test_eco_sized_ppo_lagrangian_iteration_and_checkpoint_layout():
     assert state["architecture"]["actor_hidden"] == [512, 256, 128]
     assert state["variant"]["algorithm"] == "ppo_lag"
     assert set(state["algorithm_state"]["multipliers"]) == {"energy", "mirror"}
+
+
+def _params(module):
+    return [p.detach().clone() for p in module.parameters()]
+
+
+def _same(a, b):
+    return all(torch.equal(x, y) for x, y in zip(a, b))
+
+
+def test_critic_warmup_freezes_the_actor_and_the_multipliers():
+    alg = build("ppo_lag", warm_start=WarmStartConfig(critic_warmup_iterations=1, bc_weight=1.0, bc_decay_iterations=2))
+    actor0, std0, critic0 = _params(alg.actor_critic.actor), alg.actor_critic.std.detach().clone(), \
+        _params(alg.actor_critic.critic)
+    rollout(alg, 0)
+    m = alg.update()
+    assert m["critic_only"] == 1.0 and m["bc_weight"] == 0.0 and m["loss/bc"] == 0.0
+    assert _same(_params(alg.actor_critic.actor), actor0) and torch.equal(alg.actor_critic.std.detach(), std0)
+    assert not _same(_params(alg.actor_critic.critic), critic0)
+    assert alg.lambdas == [0.0, 0.0, 0.0]
+    rollout(alg, 1)
+    m = alg.update()
+    assert m["critic_only"] == 0.0 and m["bc_weight"] == 1.0
+    assert not _same(_params(alg.actor_critic.actor), actor0)
+    assert m["loss/bc"] > 0.0
+
+
+def test_the_reference_actor_survives_a_checkpoint():
+    alg = build("ppo_lag", warm_start=WarmStartConfig(bc_weight=1.0))
+    ref0 = _params(alg.warm_start.reference)
+    for it in range(2):
+        rollout(alg, it)
+        alg.update()
+    state = copy.deepcopy(alg.state_dict())
+    torch.manual_seed(1)  # another initial actor: its own reference differs
+    resumed = build("ppo_lag", seed=None, warm_start=WarmStartConfig(bc_weight=1.0))
+    assert not _same(_params(resumed.warm_start.reference), ref0)
+    resumed.load_state_dict(state)
+    assert _same(_params(resumed.warm_start.reference), ref0)
+    assert not _same(_params(resumed.actor_critic.actor), ref0)
+    plain = build("ppo_lag")
+    plain.load_state_dict(state)  # a run without the term ignores the stored reference
+    no_ref = dict(state, warm_start={})
+    with pytest.raises(ValueError, match="reference actor"):
+        build("ppo_lag", warm_start=WarmStartConfig(bc_weight=1.0)).load_state_dict(no_ref)

@@ -14,7 +14,8 @@ from rl_bridge.train_cli import build_algorithm_config
 
 def _args(algo, **over):
     base = dict(algo=algo, energy_limit=60.0, cost_estimate="per_step", mirror_limit=0.05, learning_rate=1e-4,
-                seed=0, multiplier=None, multiplier_lr=1e-3, energy_weight=-0.01)
+                seed=0, multiplier=None, multiplier_lr=1e-3, energy_weight=-0.01, critic_warmup=0, bc_weight=0.0,
+                bc_decay=100)
     base.update(over)
     return argparse.Namespace(**base)
 

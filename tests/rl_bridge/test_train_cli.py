@@ -125,3 +125,32 @@ def test_cli_algorithm_names_are_the_registry_names():
     from rl_bridge.train_cli import ALGO_NAMES
 
     assert set(ALGO_NAMES) == set(ALGORITHMS)
+
+
+def test_train_from_an_initial_actor_with_a_critic_warmup(tmp_path, capsys):
+    first = tmp_path / "student"
+    assert main(["train", "--algo", "ppo", "--iterations", "1", "--out", str(first)] + TINY) == 0
+    out = tmp_path / "finetune"
+    assert main(["train", "--algo", "ppo_lag", "--iterations", "2", "--out", str(out), "--init-actor",
+                 str(first / "latest.pt"), "--init-std", "0.2", "--critic-warmup", "1", "--bc-weight", "0.5",
+                 "--bc-decay", "4"] + TINY) == 0
+    start = torch.load(first / "latest.pt", weights_only=True)["model_state_dict"]
+    ckpt = torch.load(out / "latest.pt", weights_only=True)
+    # the cloning reference is the initial actor, stored for a resume
+    assert torch.equal(ckpt["warm_start"]["reference"]["0.weight"], start["actor.0.weight"])
+    rows = _rows(out / "metrics.csv")
+    assert [r["critic_only"] for r in rows] == ["1", "0"]
+    assert [float(r["bc_weight"]) for r in rows] == [0.0, 0.5]
+    assert float(rows[0]["action_std"]) == pytest.approx(0.2)
+    config = json.loads((out / "config.json").read_text())
+    assert config["runner"]["init_actor"] == str(first / "latest.pt")
+    assert config["variant"]["config"]["warm_start"] == {"critic_warmup_iterations": 1, "bc_weight": 0.5,
+                                                         "bc_decay_iterations": 4}
+    capsys.readouterr()
+    # the shipped student's actor is 512/256/128: the error names the flag that would fit it
+    assert main(["train", "--out", str(tmp_path / "x"), "--init-actor", "bc"] + TINY) == 2
+    assert "--actor-hidden 512,256,128" in capsys.readouterr().err
+    assert main(["train", "--out", str(tmp_path / "x"), "--init-actor", str(tmp_path / "none.pt")] + TINY) == 2
+    assert "--init-actor" in capsys.readouterr().err
+    assert main(["train", "--out", str(tmp_path / "x"), "--critic-warmup", "-1"] + TINY) == 2
+    assert "critic_warmup_iterations" in capsys.readouterr().err
