@@ -41,7 +41,7 @@ UNITS: dict[str, dict[str, str]] = {
                      "wbc_period": "ticks (1 ms)", "speed_bias_max": "m/s", "stand_com_offset_x": "m",
                      "path_correction_max": "m/s", "late_touchdown_s": "s",
                      "cmp_offset_gain": "1", "cmp_fit_delay": "s", "swing_pitch_compensation": "",
-                     "land_at_planned_time": "", "*": "1"},
+                     "land_at_planned_time": "", "step_up_height": "m", "touchdown_block": "m", "*": "1"},
     "LibraryTrackingConfig": {"directory": "", "posture_weight": "1", "stance_posture_weight": "1",
                               "com_z_weight": "1", "posture_kp": _TASK_KP, "posture_kd": _TASK_KD,
                               "foot_separation": "m", "com_height": "m", "step_time": "s",

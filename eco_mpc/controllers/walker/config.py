@@ -106,6 +106,15 @@ class WalkerConfig:
         force test rejects scuffs before the planned touchdown; after it, a foot resting on the ground
         with its toe unloaded would otherwise stay a swing foot while the DCM runs on, up to the late
         touchdown). The three apply to the DCM gait; the library gait keeps its own swing and timing.
+    step_up_height: how far (m) above the stance foot's lowest point a swing foot may touch down on an
+        unseen step up (0: only within the estimator's touchdown height, as on flat ground). Above the
+        touchdown height the foot must also be held up: see ``touchdown_block``.
+    touchdown_block: a swing foot whose ankle is this far (m) above its swing curve's reference is held
+        up by the floor (the QP's swing task tracks to about a millimetre in the air: 3 mm at most in
+        30 s of flat walking at -0.15, 0.1 and 0.2 m/s, seeds 0-2). Such a foot, up to step_up_height
+        above the stance foot, takes the force test (or lands at the planned time) like a foot within
+        the touchdown height; without it the late search drives a foot that has landed on a step
+        further down, which lifts the robot by the leg until the forced touchdown.
     heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
         the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
         yaw tracking lag does not accumulate into a heading error.
@@ -136,6 +145,8 @@ class WalkerConfig:
     cmp_fit_delay: float = 0.06
     swing_pitch_compensation: bool = True
     land_at_planned_time: bool = True
+    step_up_height: float = 0.03
+    touchdown_block: float = 0.004
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -164,6 +175,8 @@ class WalkerConfig:
                              "(an integral-only path loop does not damp)")
         _in(o, "cmp_offset_gain", self.cmp_offset_gain, 0.0, 1.0)
         _in(o, "cmp_fit_delay", self.cmp_fit_delay, 0.0, 0.1)
+        _in(o, "step_up_height", self.step_up_height, 0.0, 0.1)
+        _in(o, "touchdown_block", self.touchdown_block, 0.001, 0.05)
         for name in ("swing_pitch_compensation", "land_at_planned_time"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{o}.{name} must be true or false, got {getattr(self, name)!r}")

@@ -248,21 +248,33 @@ class MPCWalker:
 
     def _landed(self, state, side: str) -> bool:
         """Has the swinging foot touched down? Its lowest point is within the estimator's touchdown
-        height of the stance foot's (encoder kinematics) and the estimated normal force under it (from
-        the leg's measured torques and the expected accelerations) exceeds the touchdown force. The
-        oracle ablation reads the simulator's contact flags instead."""
+        height of the stance foot's (encoder kinematics), or it is held up on a step (:meth:`_held_up`),
+        and the estimated normal force under it (from the leg's measured torques and the expected
+        accelerations) exceeds the touchdown force. The oracle ablation reads the simulator's contact
+        flags instead."""
         if self.privileged:
             return bool(state.truth.contact[_POINTS[side]].any())
         est, kin = self.cfg.estimator, self.wbc.kin
         z = kin.contact_pos[:, 2].tolist()  # floats: four scalar minima below
         i, j = (0, 2) if side == "l" else (2, 0)
         self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
-        if self.swing_height > est.touchdown_height:
+        if self.swing_height > est.touchdown_height and not self._held_up(state.t):
             return False  # still in the air by the kinematics: the force estimate is not needed
         if self.land_at_planned_time and state.t - self.t_step >= self.plan.step_duration:
             return True  # down at the planned time: a toe resting on the floor carries too little to feel
         self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
         return self.swing_force_z > est.touchdown_force
+
+    def _held_up(self, t: float) -> bool:
+        """Is the swing foot resting on a floor higher than the stance foot's (an unseen step up)? Its
+        lowest point is at most ``step_up_height`` above the stance foot's, and its ankle is at least
+        ``touchdown_block`` above the swing curve's reference z_ref(t): in the air the swing task
+        tracks the reference, so a foot that stays above it is held up, not decelerating."""
+        cfg = self.cfg
+        if self.swing_height > cfg.step_up_height:
+            return False
+        z_ref = float(self.swing_curve.sample(t)[0][2])
+        return float(self.ankle[self.swing][2]) - z_ref >= cfg.touchdown_block
 
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()

@@ -108,7 +108,8 @@ def test_config_is_validated():
 @pytest.mark.parametrize("field, value, message", [
     ("cmp_offset_gain", 1.5, "cmp_offset_gain"), ("cmp_fit_delay", 0.2, "cmp_fit_delay"),
     ("land_at_planned_time", "yes", "land_at_planned_time must be true or false"),
-    ("swing_pitch_compensation", 1, "swing_pitch_compensation must be true or false")])
+    ("swing_pitch_compensation", 1, "swing_pitch_compensation must be true or false"),
+    ("step_up_height", -0.01, "step_up_height"), ("touchdown_block", 0.0, "touchdown_block")])
 def test_contact_model_settings_are_validated(field, value, message):
     with pytest.raises(ValueError, match=message):
         WalkerConfig(**{field: value})
@@ -271,6 +272,57 @@ def test_swing_target_is_the_planned_cmp_less_the_offset_raised_by_the_sole_drop
     z = walker.wbc.kin.contact_pos[0:2, 2]
     drop = walker.ankle["l"][2] - z.min() - bd.SOLE_DEPTH
     assert target[2] == pytest.approx(walker.stance_z + drop, abs=1e-12)
+
+
+def test_a_swing_foot_held_above_its_curve_on_a_step_up_may_touch_down():
+    """_held_up: the swing ankle at least touchdown_block above the swing curve's reference, its lowest
+    point at most step_up_height above the stance foot's. Standing flat with the left foot as the swing
+    foot, the ankle rests where the curve starts: at the apex the reference is apex_height above it (not
+    held up); 50 ms after the curve's end the late search (0.05 m/s speeding up at 10 m/s^2 to 0.3 m/s,
+    reached after s1 = 25 ms) has taken the reference touchdown_depth + 0.05 s1 + 10 s1^2 / 2 + 0.3 (0.05
+    - s1) = 2 + 4.375 + 7.5 mm below the target (held up: the floor stops the foot)."""
+    from eco_mpc.simulator import Simulator
+    from planners.swing import late_descent
+
+    sim = Simulator()
+    sim.reset("vendor_stance", 0)
+    walker = MPCWalker()
+    walker.reset(sim.sense())
+    walker._begin_step(0.0, "r")
+    walker.swing_height = 0.0
+    cfg = walker.swing_curve.config
+    ankle_z = float(walker.ankle["l"][2])
+    assert walker.swing_curve.sample(cfg.apex_time)[0][2] - ankle_z > cfg.apex_height - 2e-3
+    assert not walker._held_up(cfg.apex_time)
+    t_late = walker.swing_curve.t_end + 0.05
+    z_ref = late_descent(cfg, walker.swing_curve.target[2] - cfg.touchdown_depth, 0.05)[0]
+    assert z_ref == pytest.approx(walker.swing_curve.target[2] - 0.002 - 0.004375 - 0.0075, abs=1e-12)
+    assert ankle_z - z_ref > walker.cfg.touchdown_block + 5e-3
+    assert walker._held_up(t_late)
+    walker.swing_height = walker.cfg.step_up_height + 1e-3  # higher than a step the walker expects
+    assert not walker._held_up(t_late)
+    flat_only = MPCWalker(WalkerConfig(step_up_height=0.0))
+    flat_only.reset(sim.sense())
+    flat_only._begin_step(0.0, "r")
+    flat_only.swing_height = 1e-3
+    assert not flat_only._held_up(t_late)
+
+
+@pytest.mark.slow
+def test_walks_up_and_down_a_1cm_floor_step():
+    """Seed 0 at 0.1 m/s over the bench's 1 cm step (up at x = 0.4 m, down at 0.9 m): before the held-up
+    touchdown the right foot landed on the step 9 mm above the stance foot, out of the touchdown
+    height, the late search pushed it on down until the forced touchdown and the walker fell at 5.1 s."""
+    from eco_mpc.simulator import SimConfig
+
+    walker = make_controller("mpc")
+    r = run_controller(walker, 11.0, seed=0, commands=[CommandEvent(0.0, 0.1)], window_start_s=3.0,
+                       sim_config=SimConfig(floor_step_height=0.01), record=False)
+    s = r.summary
+    assert s["fell"] is False
+    assert walker.actual_footsteps[-1]["x"] > 0.95  # past the step down
+    assert s["controller_stats"]["forced_touchdowns"] == 0
+    assert s["mean_speed_mps"] == pytest.approx(0.1, rel=0.10)
 
 
 @pytest.mark.slow
