@@ -70,7 +70,9 @@ class EstimatorConfig:
         foot's lowest point (a foot rolling onto its toe anchors the toe only).
     touchdown_force: estimated normal force (N) above which a swinging foot counts as landed.
     touchdown_height: and only once its lowest point is at most this high (m) above the stance foot's
-        (leg kinematics from the encoders), so that a swing deceleration is not taken for a landing.
+        (leg kinematics from the encoders), so that a swing deceleration is not taken for a landing;
+        the MPC walker measures it from its estimated floor plane through the stance foot's lowest
+        point (WalkerConfig.ground_slope_memory).
     observer_gain: bandwidth of the momentum observer that estimates the foot forces (1/s).
     filter_sensors: pass the encoders and the IMU orientation through the noise-matched filters of
         :mod:`eco_mpc.controllers.sensor_filters` (their gains come from the noise they measure).

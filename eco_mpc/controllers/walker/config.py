@@ -106,6 +106,20 @@ class WalkerConfig:
         force test rejects scuffs before the planned touchdown; after it, a foot resting on the ground
         with its toe unloaded would otherwise stay a swing foot while the DCM runs on, up to the late
         touchdown). The three apply to the DCM gait; the library gait keeps its own swing and timing.
+    ground_slope_memory: the floor's slope is estimated from the footholds (planners.ground_slope: a
+        least-squares plane through the feet's lowest contact points, from both feet at the end of the
+        weight shift and at each touchdown whose foot the contact observer finds loaded, older pairs
+        forgotten with lambda = 1 - 1 / memory per step); 0 takes the floor as level. The swing ankle
+        then lands at the stance ankle's height plus the plane's rise to the landing point, and the
+        touchdown height test (estimator.touchdown_height) measures from the plane (each foot's toe or
+        heel, whichever is nearer the plane, not lower in z: a level foot on a slope along it touches
+        with its uphill end only; by the lower z, seed 1 fell at 6.7 s walking down 3 deg): on a sideways
+        slope of 3 deg the uphill foot lands 4-6 mm above the stance foot and, with a level floor
+        assumed, failed the height test: it was pressed into the ground as a swing foot for 40-60 % of
+        the step (12-17 N, the CoP 1.5-5 cm uphill of the stance ankle) until the late touchdown, 80 ms
+        after the planned one (seed 0: 4 such steps and a fall at 2.6 s).
+    ground_slope_max_deg: the steepest slope the estimate takes (deg); a foothold pair rising more
+        steeply is a step edge and is left out. Both apply to the DCM gait, as the three above.
     heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
         the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
         yaw tracking lag does not accumulate into a heading error.
@@ -136,6 +150,8 @@ class WalkerConfig:
     cmp_fit_delay: float = 0.06
     swing_pitch_compensation: bool = True
     land_at_planned_time: bool = True
+    ground_slope_memory: float = 4.0
+    ground_slope_max_deg: float = 6.0
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -164,6 +180,9 @@ class WalkerConfig:
                              "(an integral-only path loop does not damp)")
         _in(o, "cmp_offset_gain", self.cmp_offset_gain, 0.0, 1.0)
         _in(o, "cmp_fit_delay", self.cmp_fit_delay, 0.0, 0.1)
+        if self.ground_slope_memory != 0.0:
+            _in(o, "ground_slope_memory", self.ground_slope_memory, 1.0, 100.0)
+        _in(o, "ground_slope_max_deg", self.ground_slope_max_deg, 0.5, 30.0)
         for name in ("swing_pitch_compensation", "land_at_planned_time"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{o}.{name} must be true or false, got {getattr(self, name)!r}")

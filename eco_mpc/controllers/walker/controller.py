@@ -9,11 +9,13 @@ then the CoM and the DCM xi = c + cdot / omega on the Pinocchio model, re-plans 
 torques every ``wbc_period`` ticks and on each change of the contact phase (holding them between).
 While walking the CoP is taken at the stance ankle, so the CoM feed-forward is the LIP's
 cddot_xy = omega^2 (c_xy - p_stance); the CoM xy is only damped, since stepping controls it.
-The planner itself plans about the step's effective CMP, the stance ankle shifted along the foot by
-the offset that the measured DCM motion of the past steps shows (WalkerConfig.cmp_offset_gain); the
-swing ankle's landing height allows for the swing foot's pitch, and a foot that is down at the
-planned touchdown time counts as landed (WalkerConfig.swing_pitch_compensation,
-land_at_planned_time).
+The floor is a plane whose slope comes from the footholds (planners.ground_slope, WalkerConfig
+ground_slope_memory): the swing ankle lands at the plane's height and the touchdown height test
+measures from it. The planner itself plans about the step's effective CMP, the stance ankle shifted
+along the foot by the offset that the measured DCM motion of the past steps shows
+(WalkerConfig.cmp_offset_gain); the swing ankle's landing height allows for the swing foot's pitch,
+and a foot that is down at the planned touchdown time counts as landed
+(WalkerConfig.swing_pitch_compensation, land_at_planned_time).
 
 With ``gait = 'library'`` the same machine tracks the offline gait library: its step timing, foothold
 separation and CoM height set the planner's nominal settings, and each single-support tick's posture,
@@ -43,6 +45,7 @@ from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
 from models.rotations import rot_z, yaw_of_matrix
 from planners.footstep_planner import DCMStepPlanner
+from planners.ground_slope import GroundSlope
 from planners.lip import effective_cop
 from planners.swing import BezierSwing, QuinticSwing
 from wbc.controller import WholeBodyController
@@ -98,6 +101,10 @@ class MPCWalker:
         self.cmp_offset_gain = cfg.cmp_offset_gain if lib is None else 0.0
         self.pitch_compensation = cfg.swing_pitch_compensation and lib is None
         self.land_at_planned_time = cfg.land_at_planned_time and lib is None
+        # the floor's slope from the footholds (None: the floor is taken as level, a plane through the
+        # stance foot): the swing foot's landing height and the touchdown height test follow it
+        self.ground = (GroundSlope(cfg.ground_slope_memory, cfg.ground_slope_max_deg)
+                       if cfg.ground_slope_memory > 0.0 and lib is None else None)
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
@@ -136,6 +143,8 @@ class MPCWalker:
         self.wbc.reset_stats()
         self.planner.reset()
         self.tick_timer.reset()
+        if self.ground is not None:
+            self.ground.reset()
         self.mode = BALANCE
         self.mode_log.append((state.t, BALANCE))
         self.command = np.zeros(3)
@@ -175,6 +184,8 @@ class MPCWalker:
                 "speed_bias_mps": self.speed_bias.tolist(),
                 "path_offset_m": self.path.offset, "path_correction_mps": self.path.correction,
                 "cmp_offset_m": float(self.cmp_offset),
+                # the floor slope estimated from the footholds, along world x and y (deg)
+                "ground_slope_deg": list(self.ground.slope_deg) if self.ground is not None else None,
                 # the LIP height the planner ran with (the library gait sets its own), for the viewer's DCM
                 "lip_height_m": float(self.com_height)}
 
@@ -253,16 +264,57 @@ class MPCWalker:
         oracle ablation reads the simulator's contact flags instead."""
         if self.privileged:
             return bool(state.truth.contact[_POINTS[side]].any())
-        est, kin = self.cfg.estimator, self.wbc.kin
-        z = kin.contact_pos[:, 2].tolist()  # floats: four scalar minima below
-        i, j = (0, 2) if side == "l" else (2, 0)
-        self.swing_height = min(z[i], z[i + 1]) - min(z[j], z[j + 1])
+        est = self.cfg.estimator
+        low = self._lowest_points(on_plane=True)
+        swing_low, stance_low = low[side], low[_other(side)]
+        # the height above the floor plane through the stance foot's lowest point (level without a slope)
+        self.swing_height = swing_low[2] - stance_low[2] - self._rise(stance_low, swing_low)
         if self.swing_height > est.touchdown_height:
             return False  # still in the air by the kinematics: the force estimate is not needed
         if self.land_at_planned_time and state.t - self.t_step >= self.plan.step_duration:
             return True  # down at the planned time: a toe resting on the floor carries too little to feel
+        return self._foot_loaded(side)
+
+    def _foot_loaded(self, side: str) -> bool:
+        """Does the contact observer's estimated normal force under that foot exceed the touchdown
+        force (sets swing_force_z)?"""
+        kin = self.wbc.kin
         self.swing_force_z = float(foot_force(kin, self.observer.r, self._point_rows[side], self._leg_cols[side])[2])
-        return self.swing_force_z > est.touchdown_force
+        return self.swing_force_z > self.cfg.estimator.touchdown_force
+
+    def _lowest_points(self, on_plane: bool = False) -> dict:
+        """{'l', 'r'}: [x, y, z] (world, m) of each foot's lower contact point (toe or heel) at this
+        tick's kinematics (models.CONTACT_POINTS order: toe_l, heel_l, toe_r, heel_r). ``on_plane``:
+        lower above the estimated floor plane (z - s . xy) instead of lower in z; on a slope along the
+        foot a level foot's two ends are equally low in z and only the uphill one is down."""
+        tl, hl, tr, hr = self.wbc.kin.contact_pos.tolist()
+        gx, gy = self.ground.gradient.tolist() if on_plane and self.ground is not None else (0.0, 0.0)
+
+        def lower(a: list, b: list) -> list:
+            return a if a[2] - gx * a[0] - gy * a[1] <= b[2] - gx * b[0] - gy * b[1] else b
+
+        return {"l": lower(tl, hl), "r": lower(tr, hr)}
+
+    def _rise(self, xy_from, xy_to) -> float:
+        """The estimated floor's rise (m) from xy_from to xy_to (0 with the slope estimate off)."""
+        return 0.0 if self.ground is None else self.ground.rise(xy_from, xy_to)
+
+    def _observe_ground(self, state, landed: str, planted: bool = False) -> None:
+        """One ground-slope observation at this tick: the lowest points of both feet, both on the floor.
+        The ``landed`` foot counts only when ``planted`` (double support) or when it carries weight: by
+        the contact observer's force estimate (it runs through every touchdown window), or in the
+        privileged ablation by the simulator's contact flags. A foot set down in the air at its planned
+        time would read the floor as level there, so it is not taken."""
+        if self.ground is None:
+            return
+        if not planted:
+            loaded = (state.truth.contact[_POINTS[landed]].any() if self.privileged
+                      else self._foot_loaded(landed))
+            if not loaded:
+                return
+        # lower in z, not above the estimated plane: the choice must not depend on the estimate it feeds
+        low = self._lowest_points()
+        self.ground.observe(low[_other(landed)], low[landed])
 
     def step(self, state, t: float) -> ActuatorCommand:
         t0 = time.perf_counter()
@@ -344,6 +396,8 @@ class MPCWalker:
         # the state the periodic gait starts from (the CoM is then moving with it)
         progress = float(np.dot(self.xi - self._shift_from, delta) / max(np.dot(delta, delta), 1e-12))
         if progress >= 1.0 or t - self._shift_t0 >= T:
+            # both feet are planted at the end of the shift: the first look at the floor's slope
+            self._observe_ground(state, _other(self.cfg.first_stance), planted=True)
             self._begin_step(t, self.cfg.first_stance)
             self._set_mode(WALK, t)
             return self._walk(state, t)
@@ -395,13 +449,16 @@ class MPCWalker:
 
     def _swing_target(self) -> np.ndarray:
         x, y = self._landing_ankle().tolist()
-        z = self.stance_z + (self._sole_drop() if self.pitch_compensation else 0.0)
+        # on the floor plane: the landing ankle's height is the stance ankle's plus the floor's rise
+        drop = self._sole_drop() if self.pitch_compensation else 0.0
+        z = self.stance_z + self._rise(self.p_stance, (x, y)) + drop
         return np.array([x, y, z])
 
     def _touchdown(self, state, t: float, forced: bool) -> None:
         self.steps += 1
         self.forced_touchdowns += int(forced)
         side = self.swing
+        self._observe_ground(state, side)
         p1 = self._landing_ankle()
         self.planned_footsteps.append({"side": side, "x": float(p1[0]), "y": float(p1[1]),
                                        "yaw": float(self.plan.headings[0]), "t": float(t)})

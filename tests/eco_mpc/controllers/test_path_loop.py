@@ -90,7 +90,11 @@ def test_the_walker_steps_back_onto_its_path():
     further right, in the walker's estimate and in the simulator's truth (the response overshoots:
     -5.4 cm when measured, settling back to -4.0 cm in about 30 steps), and the offset the loop sees
     is back to within 2 cm of the plain walk's: the loop has stepped the walker back onto its path.
-    Without the loop neither run would move."""
+    Without the loop neither run would move. The walker takes the floor as level here
+    (ground_slope_memory = 0), so that the pair isolates the loop: the slope estimate, fed by the
+    IMU's tilt bias on this seed, shifts the gait's phase, and the sample 16 steps on then falls at
+    another point of the same ringing (-6.8 cm; over steps 10-42 of a 12 s pair the difference swings
+    between -1.3 and -7.2 cm with the estimate on or off)."""
     shift, kicked_at = 0.04, 6
     runs = [_walk_with_offset_kick(shift if kick else 0.0, kicked_at) for kick in (False, True)]
     (plain, r_plain), (kicked, r_kicked) = runs
@@ -112,9 +116,9 @@ def test_the_walker_steps_back_onto_its_path():
 
 
 def _walk_with_offset_kick(shift: float, at_step: int):
-    """A 6 s walk at 0.1 m/s (seed 0) whose path loop has ``shift`` (m) added to its offset once, on
-    the tick its ``at_step``-th step lands."""
-    walker = MPCWalker()
+    """A 6 s walk at 0.1 m/s (seed 0, level floor model) whose path loop has ``shift`` (m) added to
+    its offset once, on the tick its ``at_step``-th step lands."""
+    walker = MPCWalker(WalkerConfig(ground_slope_memory=0.0))
     step, done = walker.step, []
 
     def stepping(state, t):

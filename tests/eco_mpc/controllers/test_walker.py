@@ -108,7 +108,8 @@ def test_config_is_validated():
 @pytest.mark.parametrize("field, value, message", [
     ("cmp_offset_gain", 1.5, "cmp_offset_gain"), ("cmp_fit_delay", 0.2, "cmp_fit_delay"),
     ("land_at_planned_time", "yes", "land_at_planned_time must be true or false"),
-    ("swing_pitch_compensation", 1, "swing_pitch_compensation must be true or false")])
+    ("swing_pitch_compensation", 1, "swing_pitch_compensation must be true or false"),
+    ("ground_slope_memory", 0.5, "ground_slope_memory"), ("ground_slope_max_deg", 40.0, "ground_slope_max_deg")])
 def test_contact_model_settings_are_validated(field, value, message):
     with pytest.raises(ValueError, match=message):
         WalkerConfig(**{field: value})
@@ -271,6 +272,51 @@ def test_swing_target_is_the_planned_cmp_less_the_offset_raised_by_the_sole_drop
     z = walker.wbc.kin.contact_pos[0:2, 2]
     drop = walker.ankle["l"][2] - z.min() - bd.SOLE_DEPTH
     assert target[2] == pytest.approx(walker.stance_z + drop, abs=1e-12)
+
+
+def test_swing_target_and_touchdown_height_follow_the_estimated_floor_slope():
+    """With a floor gradient s the swing ankle aims at stance_z + s . (target - stance ankle), and the
+    touchdown height test measures the swing foot's lowest point from the plane through the stance
+    foot's lowest point."""
+    from eco_mpc.simulator import Simulator
+
+    sim = Simulator()
+    sim.reset("vendor_stance", 0)
+    walker = MPCWalker()
+    walker.reset(sim.sense())
+    walker._begin_step(0.0, "r")  # the left foot swings
+    level = walker._swing_target()
+    walker.ground.gradient = np.array([0.01, 0.05])  # as if the footholds had shown this plane
+    target = walker._swing_target()
+    rise = 0.01 * (target[0] - walker.p_stance[0]) + 0.05 * (target[1] - walker.p_stance[1])
+    assert target[:2] == pytest.approx(level[:2], abs=1e-12)
+    assert target[2] == pytest.approx(level[2] + rise, abs=1e-12)
+    walker.t_step = -1.0  # past the planned end: only the height test decides
+    walker._landed(sim.sense(), "l")
+    # each foot's point nearer the plane: the lower z - s . xy (toe_l, heel_l, toe_r, heel_r)
+    above = walker.wbc.kin.contact_pos[:, 2] - walker.wbc.kin.contact_pos[:, :2] @ np.array([0.01, 0.05])
+    assert walker.swing_height == pytest.approx(min(above[0:2]) - min(above[2:4]), abs=1e-12)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("slope_deg", [3.0, -3.0])
+def test_walks_across_a_sideways_slope(slope_deg):
+    """Seed 0 across a floor rising 3 deg to one side. Taken as level, the uphill foot met the floor
+    4-6 mm above its target and was pressed into it as a swing foot until the late touchdown (4
+    forced touchdowns and a fall at 2.6 s on +3 deg); with the slope estimated from the footholds
+    every touchdown is on time and the walk holds its speed."""
+    from eco_mpc.simulator import SimConfig
+
+    sim = SimConfig(floor_slope_deg=slope_deg, floor_slope_axis="roll")
+    walker = make_controller("mpc")
+    r = run_controller(walker, 10.0, seed=0, sim_config=sim, commands=[CommandEvent(0.0, 0.1)],
+                       window_start_s=5.0, record=False)
+    s = r.summary
+    assert s["fell"] is False
+    assert s["mean_speed_mps"] == pytest.approx(0.1, rel=0.10)
+    assert s["controller_stats"]["forced_touchdowns"] == 0
+    # the estimate is in the walker's own (IMU) frame: the tilt bias (0.5 deg, 1 sigma) adds to it
+    assert s["controller_stats"]["ground_slope_deg"][1] == pytest.approx(slope_deg, abs=1.0)
 
 
 @pytest.mark.slow
