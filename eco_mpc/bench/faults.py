@@ -73,7 +73,7 @@ DEFAULT_AXES = {
     "gyro_noise": (ECO_NOISE["gyro_noise"],),
     "euler_noise": (ECO_NOISE["euler_noise"],),
     "slope_deg": (-3.0, 3.0),
-    "slope_roll_deg": (3.0,),
+    "slope_roll_deg": (-3.0, 3.0),
     "step_height": (0.01, 0.02),
 }
 DEFAULT_CELLS = ((("friction", 0.2), ("speed", 0.2)),)
