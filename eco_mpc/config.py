@@ -112,6 +112,25 @@ def check_ranges(obj, ranges) -> None:
             raise ValueError(f"{type(obj).__name__}.{name}={v} is outside [{lo}, {hi}]")
 
 
+def check_range_pair(name: str, value, low: float, high: float) -> tuple[float, float]:
+    """``value`` as a ``(lo, hi)`` float pair with ``low <= lo <= hi <= high``; ValueError otherwise."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+    if not (low <= lo <= hi <= high):
+        raise ValueError(f"{name}={value!r} must satisfy {low} <= low <= high <= {high}")
+    return lo, hi
+
+
+def check_scalar(name: str, value, low: float, high: float) -> float:
+    """``value`` as a float in the closed range [low, high]; ValueError naming ``name`` otherwise."""
+    v = float(value)
+    if not (low <= v <= high):
+        raise ValueError(f"{name}={value!r} is outside [{low}, {high}]")
+    return v
+
+
 def build(cls, values: dict | None, where: str = "", base=None):
     """Instantiate dataclass ``cls`` from a (nested) dict, rejecting unknown keys.
 

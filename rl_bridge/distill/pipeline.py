@@ -21,7 +21,6 @@ number of collection processes. Every label counts as a sample spent (``samples`
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import time
@@ -33,7 +32,8 @@ import numpy as np
 
 from rl_bridge.distill.dataset import MixtureSampler, ShardWriter, load_dataset, write_json
 from rl_bridge.distill.teacher import TEACHER_CHANNELS, TeacherConfig
-from rl_bridge.env.config import RandomizationConfig, check_range_pair, fixed_randomization
+from eco_mpc.randomization import scaled_randomization  # noqa: F401 (re-exported: the bench shares it)
+from rl_bridge.env.config import RandomizationConfig, check_range_pair
 
 TEACHERS = ("mpc",)
 #: settings a rerun may change: more DAgger rounds continue a finished run; the evaluation and the
@@ -41,21 +41,6 @@ TEACHERS = ("mpc",)
 EXTENDABLE = ("dagger_rounds", "eval_s", "eval_speeds", "workers")
 #: steps cut from the end of a teacher-only episode that fell: a falling teacher demonstrates nothing
 FALL_TRIM_STEPS = 20
-
-
-def scaled_randomization(scale: float) -> RandomizationConfig:
-    """Table II with every range shrunk about its neutral value by ``scale`` (1: the paper's; the
-    observation noise keeps its full level). Measured with the teacher's plant knowledge: at 1, 7 of
-    8 five-second episodes fell within 2.7 s (disturbances off); at 0.5, 8 of 10 ran their 5 s with
-    the disturbances on."""
-    full, neutral = RandomizationConfig(), fixed_randomization()
-    ranges = {}
-    for f in dataclasses.fields(RandomizationConfig):
-        v = getattr(full, f.name)
-        if isinstance(v, tuple) and f.name != "joint_friction_nm":
-            c = getattr(neutral, f.name)[0]
-            ranges[f.name] = (c + (v[0] - c) * scale, c + (v[1] - c) * scale)
-    return dataclasses.replace(full, **ranges)
 
 
 @dataclass(frozen=True)

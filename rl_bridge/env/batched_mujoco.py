@@ -26,6 +26,8 @@ import numpy as np
 
 from eco_mpc.actuator import ActuatorConfig, actuator_torques
 from eco_mpc.contacts import contact_slots, read_contacts
+# the plant law of Table II is the bench's, written once (re-exported for the other back ends)
+from eco_mpc.randomization import apply_plant_params, nominal_plant_params  # noqa: F401
 from models import bruce_data as bd
 from models.joint_order import mujoco_addresses
 from models.loaders import ground_base_height, load_mujoco
@@ -33,28 +35,6 @@ from rl_bridge.env.backend import BatchState, PhysicsBackend
 
 N_LEG = bd.N_LEG
 N_JOINTS = bd.N_JOINTS
-
-
-def nominal_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray) -> dict:
-    """The model's own values of the fields :func:`apply_plant_params` sets."""
-    return {"body_mass": m.body_mass[base_body].copy(), "body_ipos": m.body_ipos[base_body].copy(),
-            "geom_friction": m.geom_friction[:, 0].copy(), "geom_solref": m.geom_solref[:, 1].copy(),
-            "dof_frictionloss": m.dof_frictionloss[leg_dofs].copy(), "dof_armature": m.dof_armature[leg_dofs].copy()}
-
-
-def apply_plant_params(m: mujoco.MjModel, base_body: int, leg_dofs: np.ndarray, nominal: dict, params: dict,
-                       k: int = 0) -> None:
-    """Write entry ``k`` of the plant parameters ``params`` (the keys of
-    :meth:`MujocoCpuBackend.apply_params`) into model ``m``, each relative to ``nominal``
-    (:func:`nominal_plant_params`); a missing key restores the nominal value."""
-    m.body_mass[base_body] = nominal["body_mass"] + (params["payload_kg"][k] if "payload_kg" in params else 0.0)
-    m.body_ipos[base_body] = nominal["body_ipos"] + (params["com_offset_m"][k] if "com_offset_m" in params else 0.0)
-    m.geom_friction[:, 0] = params["friction"][k] if "friction" in params else nominal["geom_friction"]
-    m.geom_solref[:, 1] = params["damping_ratio"][k] if "damping_ratio" in params else nominal["geom_solref"]
-    m.dof_frictionloss[leg_dofs] = (params["joint_friction_nm"][k] if "joint_friction_nm" in params
-                                    else nominal["dof_frictionloss"])
-    m.dof_armature[leg_dofs] = nominal["dof_armature"] + (params["armature_add"][k] if "armature_add" in params
-                                                          else 0.0)
 
 
 class MujocoCpuBackend(PhysicsBackend):

@@ -9,81 +9,12 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+from eco_mpc.config import check_range_pair, check_scalar  # noqa: F401 (re-exported)
+# Table II lives with the bench (one law for the bench and training); re-exported here
+from eco_mpc.randomization import RandomizationConfig, check_scalar_pair, fixed_randomization  # noqa: F401
 from models import bruce_data as bd
 
 Range = tuple[float, float]
-
-
-def check_range_pair(name: str, value, low: float, high: float) -> tuple[float, float]:
-    """``value`` as a ``(lo, hi)`` float pair with ``low <= lo <= hi <= high``; ValueError otherwise."""
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
-    if not (low <= lo <= hi <= high):
-        raise ValueError(f"{name}={value!r} must satisfy {low} <= low <= high <= {high}")
-    return lo, hi
-
-
-def check_scalar(name: str, value, low: float, high: float) -> float:
-    v = float(value)
-    if not (low <= v <= high):
-        raise ValueError(f"{name}={value!r} is outside [{low}, {high}]")
-    return v
-
-
-@dataclass
-class RandomizationConfig:
-    """Domain randomization of the ECO paper's Table II (defaults are the paper's ranges).
-
-    Attributes (each drawn once per episode and per environment, uniform unless stated):
-        payload_kg: mass added to the base link (additive).
-        com_displacement_m: shift of the base link COM, per axis (additive).
-        friction: floor and foot sliding friction (set; MuJoCo takes the larger of the two geoms').
-        restitution: coefficient of restitution e, mapped to the contact damping ratio
-            zeta = -ln(e) / sqrt(pi^2 + ln(e)^2) (zeta = 1 at e = 0, MuJoCo's default, critical damping).
-        motor_strength: factor on every leg torque before the clamp (scaling).
-        joint_friction_nm: dry friction (frictionloss, N m) of each leg joint (set). The table's unit
-            column says "%"; the project reads the range as newton metres (the plant's own value is
-            0.066 N m), see the environment's documentation.
-        armature: reflected inertia added to each leg joint (additive, kg m^2).
-        action_delay_s: latency of a new PD target, rounded to whole 1 ms physics steps.
-        kp_factor, kd_factor: per-joint factors on the ECO PD gains (scaling).
-        init_euler_rad: initial roll, pitch and yaw offsets of the base (additive).
-        obs_noise_*: 1-sigma Gaussian noise on the actor's observation (joint position rad, joint
-            velocity rad/s, gyro rad/s, roll/pitch rad); the critic sees the true values.
-    """
-
-    payload_kg: Range = (-0.5, 0.5)
-    com_displacement_m: Range = (-0.05, 0.05)
-    friction: Range = (0.1, 2.0)
-    restitution: Range = (0.0, 0.5)
-    motor_strength: Range = (0.9, 1.1)
-    joint_friction_nm: Range = (0.02, 0.05)
-    armature: Range = (0.0, 0.01)
-    action_delay_s: Range = (0.0, 0.010)
-    kp_factor: Range = (0.9, 1.1)
-    kd_factor: Range = (0.9, 1.1)
-    init_euler_rad: Range = (-0.1, 0.1)
-    obs_noise_q: float = 0.03
-    obs_noise_qdot: float = 0.6
-    obs_noise_gyro: float = 0.06
-    obs_noise_euler: float = 0.018
-    randomize_joint_friction: bool = True
-
-    def __post_init__(self):
-        limits = {"payload_kg": (-2.0, 2.0), "com_displacement_m": (-0.2, 0.2), "friction": (0.01, 5.0),
-                  "restitution": (0.0, 0.95), "motor_strength": (0.1, 2.0), "joint_friction_nm": (0.0, 1.0),
-                  "armature": (0.0, 0.1), "action_delay_s": (0.0, 0.010),
-                  "kp_factor": (0.1, 3.0), "kd_factor": (0.1, 3.0), "init_euler_rad": (-0.5, 0.5)}
-        for name, (lo, hi) in limits.items():
-            setattr(self, name, check_scalar_pair(self, name, lo, hi))
-        for name in ("obs_noise_q", "obs_noise_qdot", "obs_noise_gyro", "obs_noise_euler"):
-            setattr(self, name, check_scalar(f"RandomizationConfig.{name}", getattr(self, name), 0.0, 5.0))
-
-
-def check_scalar_pair(cfg, name: str, lo: float, hi: float) -> Range:
-    return check_range_pair(f"{type(cfg).__name__}.{name}", getattr(cfg, name), lo, hi)
 
 
 @dataclass
@@ -297,20 +228,6 @@ class EnvConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
-
-
-def fixed_randomization() -> RandomizationConfig:
-    """Table II with every range at its neutral value and no observation noise: the bench's plant.
-
-    Neutral values are those of the bench model (joint friction 0.066 N m, friction 1, restitution 0),
-    and joint friction is left as the model has it.
-    """
-    return RandomizationConfig(payload_kg=(0.0, 0.0), com_displacement_m=(0.0, 0.0), friction=(1.0, 1.0),
-                               restitution=(0.0, 0.0), motor_strength=(1.0, 1.0),
-                               joint_friction_nm=(0.0, 0.0), armature=(0.0, 0.0), action_delay_s=(0.0, 0.0),
-                               kp_factor=(1.0, 1.0), kd_factor=(1.0, 1.0), init_euler_rad=(0.0, 0.0),
-                               obs_noise_q=0.0, obs_noise_qdot=0.0, obs_noise_gyro=0.0, obs_noise_euler=0.0,
-                               randomize_joint_friction=False)
 
 
 def no_disturbances() -> DisturbanceConfig:
