@@ -71,6 +71,9 @@ class ActuatorConfig:
     limit: 'envelope' (motor peak through the transmission) or 'clamp' (|tau_j| <= clamp_nm each).
     delay_s: command latency (rounded to whole physics steps). torque_noise_std: Gaussian N m per joint.
     motor_strength: scale on every leg torque before limiting (domain randomization).
+    kp_factor, kd_factor: None, or 10 factors (one per leg joint, model order) on the leg PD gains a
+        command sends (Table II's gain randomization: the plant's PD acts with Kp_j * f_j, whatever
+        controller commanded Kp_j); the arms' gains are left alone.
     """
 
     limit: str = "envelope"
@@ -83,6 +86,8 @@ class ActuatorConfig:
     arm_kd: float = bd.ARM_KD
     arm_pose: tuple = bd.ARM_NOMINAL_R + bd.ARM_NOMINAL_L
     arm_torque_limit: float = bd.ARM_TORQUE_LIMIT
+    kp_factor: tuple | None = None
+    kd_factor: tuple | None = None
 
     def __post_init__(self):
         if self.limit not in ("envelope", "clamp"):
@@ -95,6 +100,31 @@ class ActuatorConfig:
                 raise ValueError(f"ActuatorConfig.{name}={v} is outside [{lo}, {hi}]")
         if len(self.arm_pose) != N - bd.N_LEG:
             raise ValueError(f"ActuatorConfig.arm_pose needs {N - bd.N_LEG} values")
+        for name in ("kp_factor", "kd_factor"):
+            setattr(self, name, _gain_factors(name, getattr(self, name)))
+
+
+GAIN_FACTOR_RANGE = (0.1, 3.0)
+
+
+def _gain_factors(name: str, value) -> tuple | None:
+    """``value`` as a tuple of N_LEG floats, each in GAIN_FACTOR_RANGE (None stays None)."""
+    if value is None:
+        return None
+    lo, hi = GAIN_FACTOR_RANGE
+    try:
+        factors = tuple(float(v) for v in np.atleast_1d(np.asarray(value, dtype=float)))
+    except (TypeError, ValueError):
+        factors = ()
+    if len(factors) != bd.N_LEG or not all(lo <= f <= hi for f in factors):
+        raise ValueError(f"ActuatorConfig.{name} must be null or {bd.N_LEG} factors (one per leg joint), each in "
+                         f"[{lo}, {hi}], got {value!r}")
+    return factors
+
+
+def _gain_factor_array(factors: tuple | None) -> np.ndarray | None:
+    """The 16-wide factor on a command's gains: the leg factors, then 1 for the arms (x * 1.0 == x)."""
+    return None if factors is None else np.concatenate([factors, np.ones(N - bd.N_LEG)])
 
 
 @dataclass
@@ -106,6 +136,8 @@ class ActuatorInterface:
 
     def __post_init__(self):
         self._delay_steps = int(round(self.config.delay_s / self.dt))
+        self._kp_factor = _gain_factor_array(self.config.kp_factor)
+        self._kd_factor = _gain_factor_array(self.config.kd_factor)
         self._rng = np.random.default_rng(0)
         self._queue: deque = deque()
         self.last_tau = np.zeros(N)
@@ -127,8 +159,14 @@ class ActuatorInterface:
         cmd = self._queue[0] if self._queue else ActuatorCommand()
         cfg = self.config
         noise = self._rng.normal(0.0, cfg.torque_noise_std, bd.N_LEG) if cfg.torque_noise_std > 0 else None
-        tau = actuator_torques(cfg, q, qdot, tau_ff=cmd.tau_ff, q_des=cmd.q_des, qdot_des=cmd.qdot_des, kp=cmd.kp,
-                               kd=cmd.kd, command_arms=cmd.command_arms, noise=noise)
+        kp, kd = cmd.kp, cmd.kd
+        # the plant's gain factors on the commanded gains, as the training env forms Kp * f before the law
+        if kp is not None and self._kp_factor is not None:
+            kp = kp * self._kp_factor[:_width(kp)]
+        if kd is not None and self._kd_factor is not None:
+            kd = kd * self._kd_factor[:_width(kd)]
+        tau = actuator_torques(cfg, q, qdot, tau_ff=cmd.tau_ff, q_des=cmd.q_des, qdot_des=cmd.qdot_des, kp=kp,
+                               kd=kd, command_arms=cmd.command_arms, noise=noise)
         self.last_tau = tau
         return tau
 

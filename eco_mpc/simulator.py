@@ -6,7 +6,7 @@ pulses on the pelvis (xfrc_applied); kicks add to the base twist."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -15,6 +15,8 @@ from eco_mpc.actuator import ActuatorCommand, ActuatorConfig, ActuatorInterface
 from eco_mpc.config import check_ranges
 from eco_mpc.contacts import read_contacts
 from eco_mpc.faults import build_plant, floor_of
+from eco_mpc.randomization import (PLANT_KEYS, RANDOMIZATIONS, RandomizationConfig, apply_plant_params,
+                                   nominal_plant_params, plant_values, table_ii_draw)
 from eco_mpc.sensors import SensorConfig, SensorModel
 from eco_mpc.state import GroundTruth, SensorReadout
 from models import bruce_data as bd
@@ -41,6 +43,18 @@ class SimConfig:
         rising toward +y); floor_step_height (m): a box step on the floor from floor_step_x (m)
         along the floor for floor_step_length (m).
     joint_friction_scale, joint_damping_scale: factors on the joints' dry friction and damping.
+
+    Domain randomization (:mod:`eco_mpc.randomization`):
+    randomization: 'none' (the plant as configured) or 'table_ii': at every reset(seed) ONE draw of
+        the ECO paper's Table II from the seed's own stream (the run's other random numbers do not
+        move), written into the plant by the training environment's own law: base payload and COM
+        offset, the friction of every geom, the contact damping ratio, the leg joints' dry friction and
+        armature; the motor strength, the leg gain factors (on the gains a controller commands) and the
+        action delay go to the actuator (on top of its own settings: strength and factors multiply,
+        delays add); the Euler offsets tilt the start orientation; and the sensor model's extra noise
+        takes Table II's observation noise levels wherever it is 0. The run's summary records the draw.
+    randomization_scale: Table II's ranges shrunk about their neutral values by this factor in [0, 1]
+        (:func:`eco_mpc.randomization.scaled_randomization`, as ``eco-mpc distill --randomization-scale``).
     """
 
     model_path: str | None = None
@@ -61,6 +75,8 @@ class SimConfig:
     floor_step_length: float = 0.5
     joint_friction_scale: float = 1.0
     joint_damping_scale: float = 1.0
+    randomization: str = "none"
+    randomization_scale: float = 1.0
 
     def __post_init__(self):
         if abs(self.dt - 0.001) > 1e-12:
@@ -70,6 +86,24 @@ class SimConfig:
         if self.floor_friction is not None and not (0.01 <= self.floor_friction <= 5.0):
             raise ValueError(f"SimConfig.floor_friction={self.floor_friction} is outside [0.01, 5]")
         self._check_faults()
+        self._check_randomization()
+
+    def _check_randomization(self) -> None:
+        if self.randomization not in RANDOMIZATIONS:
+            raise ValueError(f"SimConfig.randomization must be one of {RANDOMIZATIONS}, got {self.randomization!r}")
+        check_ranges(self, (("randomization_scale", 0.0, 1.0),))
+        if self.randomization == "table_ii":
+            # Table II sets these itself: a second setting would be overwritten silently
+            if self.floor_friction is not None:
+                raise ValueError("SimConfig.floor_friction cannot be combined with randomization='table_ii' "
+                                 "(Table II draws the friction of every geom)")
+            if self.joint_friction_scale != 1.0:
+                raise ValueError("SimConfig.joint_friction_scale cannot be combined with randomization='table_ii' "
+                                 "(Table II draws the leg joints' dry friction)")
+
+    @property
+    def table_ii(self) -> bool:
+        return self.randomization == "table_ii"
 
     def _check_faults(self) -> None:
         from eco_mpc.faults import SLOPE_AXES
@@ -128,6 +162,7 @@ class Simulator:
         self.data = mujoco.MjData(self.model)
         self.actuators = ActuatorInterface(self.actuator_config, self.config.dt)
         self._qadr, self._vadr, self._act = mujoco_addresses(self.model)
+        self._leg_dofs = self._vadr[: bd.N_LEG]
         # the joints' qpos / qvel blocks as slices where contiguous (views, not gathers, each tick)
         self._q_sl, self._v_sl = _as_slice(self._qadr), _as_slice(self._vadr)
         self._pushing = True  # the pelvis force was (maybe) non-zero on the last step
@@ -140,7 +175,14 @@ class Simulator:
         self.pushes: list[Push] = []
         self._rng = np.random.default_rng(0)
         self._force6 = np.zeros(6)
-        self.sensors = SensorModel(self.config.sensors, self.config.dt, bd.N_JOINTS)
+        self.sensor_config = table_ii_sensors(self.config)
+        self.sensors = SensorModel(self.sensor_config, self.config.dt, bd.N_JOINTS)
+        # the plant as configured (faults included): every Table II draw is applied relative to it
+        self._nominal_plant = (nominal_plant_params(self.model, self._base_body, self._leg_dofs)
+                               if self.config.table_ii else None)
+        #: this run's Table II draw and the plant it gave (None without randomization)
+        self.plant_draw: dict | None = None
+        self._start_quat = np.array([1.0, 0.0, 0.0, 0.0])
         self.nominal_base_height = 0.0
         self.reset()
 
@@ -159,7 +201,8 @@ class Simulator:
     def reset(self, pose: str | np.ndarray = "vendor_stance", seed: int = 0) -> GroundTruth:
         """Put the robot at a named pose (models.POSES) or a 16-vector, feet on the floor, at rest.
 
-        The seed draws the initial leg joint perturbation and every noise of this run.
+        The seed draws the initial leg joint perturbation and every noise of this run, and with
+        ``randomization='table_ii'`` the plant (from a stream of its own).
         """
         if isinstance(pose, str):
             if pose not in bd.POSES:
@@ -170,10 +213,12 @@ class Simulator:
             if q_joints.shape != (bd.N_JOINTS,):
                 raise ValueError(f"pose must have {bd.N_JOINTS} joint values, got shape {q_joints.shape}")
         self._rng = np.random.default_rng(seed)
+        if self.config.table_ii:
+            self._draw_plant(seed)
         self.actuators.reset(np.random.default_rng(self._rng.integers(2**63)))
         self.sensors.reset(np.random.default_rng(self._rng.integers(2**63)))
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        self.data.qpos[3:7] = self._start_quat
         self.data.qpos[self._qadr] = q_joints
         # the base height above the floor under it; on a flat floor its z
         self.nominal_base_height = self._ground_base_height() - self.floor.height(*self.data.qpos[0:2])
@@ -187,6 +232,40 @@ class Simulator:
         mujoco.mj_forward(self.model, self.data)
         self.truth = self.ground_truth()
         return self.truth
+
+    def _draw_plant(self, seed: int) -> None:
+        """Draw this run's Table II sample and apply it: the plant by the training back end's law
+        (:func:`apply_plant_params`), the actuation to a fresh actuator interface, the Euler offsets
+        to the start orientation. Records it in :attr:`plant_draw`."""
+        cfg, dt = self.config, self.config.dt
+        p = table_ii_draw(seed, cfg.randomization_scale, dt)
+        apply_plant_params(self.model, self._base_body, self._leg_dofs, self._nominal_plant,
+                           {k: p[k] for k in PLANT_KEYS if k in p})
+        own = self.actuator_config
+        strength = float(p["motor_strength"][0])
+        delay_s = round(int(p["delay_steps"][0]) * dt, 12)  # whole physics steps
+        kp_f, kd_f = p["kp_factor"][0], p["kd_factor"][0]
+        actuator = replace(own, motor_strength=own.motor_strength * strength, delay_s=own.delay_s + delay_s,
+                           kp_factor=tuple(kp_f if own.kp_factor is None else np.multiply(own.kp_factor, kp_f)),
+                           kd_factor=tuple(kd_f if own.kd_factor is None else np.multiply(own.kd_factor, kd_f)))
+        self.actuators = ActuatorInterface(actuator, dt)
+        self._start_quat = p["init_quat"][0].copy()
+        drawn = {"payload_kg": float(p["payload_kg"][0]), "com_offset_m": p["com_offset_m"][0].tolist(),
+                 "friction": float(p["friction"][0]), "damping_ratio": float(p["damping_ratio"][0]),
+                 "armature_add": float(p["armature_add"][0]), "motor_strength": strength,
+                 "kp_factor": kp_f.tolist(), "kd_factor": kd_f.tolist(), "delay_s": delay_s,
+                 "init_euler_rad": p["init_euler"][0].tolist()}
+        if "joint_friction_nm" in p:
+            drawn["joint_friction_nm"] = float(p["joint_friction_nm"][0])
+        sc = self.sensor_config
+        self.plant_draw = {
+            "kind": cfg.randomization, "scale": cfg.randomization_scale, "seed": int(seed), "drawn": drawn,
+            "plant": plant_values(self.model, self._base_body, self._leg_dofs),
+            "actuator": {"motor_strength": actuator.motor_strength, "delay_s": actuator.delay_s,
+                         "kp_factor": list(actuator.kp_factor), "kd_factor": list(actuator.kd_factor)},
+            "start_quat": self._start_quat.tolist(),
+            "sensor_noise": {k: getattr(sc, k) for k in ("joint_pos_noise", "joint_vel_noise", "gyro_noise",
+                                                           "euler_noise")}}
 
     def _ground_base_height(self) -> float:
         if self.floor.flat:
@@ -261,6 +340,19 @@ class Simulator:
             contact=contact, contact_force=forces, tau=self.actuators.last_tau.copy(),
             non_foot_contact=non_foot,
         )
+
+
+def table_ii_sensors(config: SimConfig) -> SensorConfig:
+    """The sensor model of a run: ``config.sensors``, and under Table II its extra noises that are 0
+    set to Table II's observation noise levels (the training actor's: 0.03 rad, 0.6 rad/s,
+    0.06 rad/s, 0.018 rad, the full level at every scale, as in the distillation)."""
+    s = config.sensors
+    if not config.table_ii:
+        return s
+    r = RandomizationConfig()
+    return replace(s, joint_pos_noise=s.joint_pos_noise or r.obs_noise_q, joint_vel_noise=s.joint_vel_noise or
+                   r.obs_noise_qdot, gyro_noise=s.gyro_noise or r.obs_noise_gyro,
+                   euler_noise=s.euler_noise or r.obs_noise_euler)
 
 
 def _as_slice(index: np.ndarray):

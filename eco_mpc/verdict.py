@@ -57,6 +57,9 @@ class BenchVerdict:
     versions: dict
     actuator: object
     sim: object
+    #: the run's Table II draw and the plant it gave (:attr:`eco_mpc.simulator.Simulator.plant_draw`;
+    #: None without randomization): with the seed and ``sim`` it reproduces the run
+    randomization: dict | None = None
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
@@ -99,7 +102,8 @@ def measure(sim, seed, duration_s, truth: GroundTruth, window_truth: GroundTruth
         yaw_drift_deg=yaw_change_deg - commanded_yaw, base_height_m=float(sim.above_floor(truth.base_pos)[2]),
         nominal_base_height_m=sim.nominal_base_height, sim_time_s=float(truth.t), wall_time_s=wall,
         real_time_factor=float(truth.t / wall) if wall > 0 else None, mass_kg=mass, seed=seed,
-        versions=package_versions(), actuator=sim.actuator_config, sim=sim.config, **values)
+        versions=package_versions(), actuator=sim.actuator_config, sim=sim.config,
+        randomization=getattr(sim, "plant_draw", None), **values)
 
 
 class EstimationError:
