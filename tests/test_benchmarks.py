@@ -16,6 +16,8 @@ CASES = [
     ("planner_qp", ["--solves", "20", "--solvers", "daqp"], ["planner.solve (daqp", "plan_offline"]),
     ("walker_loop", ["--duration", "0.5"], ["real-time factor per CPU second", "per tick"]),
     ("daqp_update", ["--duration", "0.3", "--repeats", "1"], ["update + solve"]),
+    ("student_acceptance", ["bc", "--table-ii", "--seconds", "0.3", "--seeds", "0,1"],
+     ["Table II randomization at scale 1", "0.15 m/s seed 1:", "in 2 / 2 runs (needs 90%): PASS"]),
 ]
 
 
@@ -30,6 +32,8 @@ def test_a_benchmark_runs_on_short_settings(module, argv, expected, capsys):
 @pytest.mark.parametrize("module, argv, message", [
     ("planner_qp", ["--solves", "0"], "--solves must be at least 1"),
     ("wbc_qp", ["--ticks", "0"], "--ticks must be at least 1"),
+    ("student_acceptance", ["bc", "--randomization-scale", "0.5"], "--randomization-scale needs --table-ii"),
+    ("student_acceptance", ["bc", "--table-ii", "--randomization-scale", "2"], "randomization_scale=2.0 is outside"),
 ])
 def test_a_benchmark_refuses_a_bad_setting(module, argv, message, capsys):
     with pytest.raises(SystemExit):

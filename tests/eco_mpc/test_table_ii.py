@@ -2,6 +2,10 @@
 the seed's own stream, applied to the plant, the actuator, the start orientation and the sensors, and
 recorded in the summary; without it the bench is as it was."""
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -180,3 +184,13 @@ def test_the_config_path_reads_the_setting():
     r = scaled_randomization(0.25)
     assert r.friction == pytest.approx((0.775, 1.25)) and r.payload_kg == pytest.approx((-0.125, 0.125))
     assert r.joint_friction_nm == RandomizationConfig().joint_friction_nm  # kept at its full range
+
+
+def test_the_bench_with_table_ii_imports_no_torch():
+    """The bench runs without the [rl] extra: building and resetting a Table II plant loads no torch."""
+    code = ("import sys; from eco_mpc.simulator import SimConfig, Simulator; "
+            "Simulator(SimConfig(randomization='table_ii')).reset(seed=1); "
+            "import eco_mpc.randomization, eco_mpc.runner; print('torch' in sys.modules)")
+    root = Path(__file__).resolve().parents[2]  # this tree's packages, not an installed copy
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root)
+    assert out.stdout.strip() == "False", out.stderr
