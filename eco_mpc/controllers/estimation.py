@@ -40,6 +40,7 @@ prediction, and a correction shows from the next tick on: one model evaluation a
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,6 +123,8 @@ class BaseKalmanFilter:
         self._anchors = [[0.0] * 3 for _ in range(4)]
         self._planted = [False] * 4
         self.planted = np.zeros(4, dtype=bool)
+        self.velocity_innovation = (0.0, 0.0)
+        self.velocity_innovation_std = math.inf
         qa, qb = config.accel_noise ** 2, config.accel_bias_walk ** 2
         self._Q = ((qa * dt**4 / 4, qa * dt**3 / 2, 0.0), (qa * dt**3 / 2, qa * dt * dt, 0.0), (0.0, 0.0, qb * dt))
         self._r_pos = config.kin_pos_noise ** 2
@@ -152,6 +155,8 @@ class BaseKalmanFilter:
         self._anchors = np.asarray(point_pos, dtype=float).tolist()
         self._planted = [True] * 4
         self.planted = np.ones(4, dtype=bool)
+        self.velocity_innovation = (0.0, 0.0)
+        self.velocity_innovation_std = math.inf
         self._P = self._prior()
 
     def update(self, acc_world: np.ndarray, rel_pos: np.ndarray, point_vel: np.ndarray, planted: np.ndarray) -> None:
@@ -181,6 +186,12 @@ class BaseKalmanFilter:
         n planted points; with S = H P H^T + R = [[a, b], [b, d]] (a = P00 + r_pos / n, b = P01,
         d = P11 + r_vel / n), K = P H^T S^-1 has rows K_i = (P_i0 d - P_i1 b, P_i1 a - P_i0 b) / (a d - b^2),
         and x_i <- x_i + K_i0 e_p + K_i1 e_v (per axis), P_ij <- P_ij - K_i0 P_0j - K_i1 P_1j.
+
+        It keeps this tick's horizontal velocity innovation (e_v,x, e_v,y) and its predicted 1-sigma
+        sqrt(d) per axis (``velocity_innovation``, ``velocity_innovation_std``; (0, 0) and inf on a tick
+        with no planted point): with the planted points at rest e_v is the filter's own error,
+        N(0, d); a planted point that slides adds its velocity (with the sign reversed), which is how
+        the walker sees a stance foot slip (leg odometry against the IMU).
         """
         flags = planted.tolist()
         rel = rel_pos.tolist()
@@ -194,6 +205,7 @@ class BaseKalmanFilter:
         self.planted = planted
         n = sum(flags)
         if n == 0:
+            self.velocity_innovation, self.velocity_innovation_std = (0.0, 0.0), math.inf
             return
         vel = point_vel.tolist()
         sp, sv = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
@@ -211,6 +223,7 @@ class BaseKalmanFilter:
         a = P0[0] + self._r_pos * inv_n
         b = P0[1]
         d = P1[1] + self._r_vel * inv_n
+        self.velocity_innovation, self.velocity_innovation_std = (e_v[0], e_v[1]), math.sqrt(d)
         inv_det = 1.0 / (a * d - b * b)
         K = [((r[0] * d - r[1] * b) * inv_det, (r[1] * a - r[0] * b) * inv_det) for r in P]
         self._x = [[xi[j] + k0 * e_p[j] + k1 * e_v[j] for j in range(3)] for xi, (k0, k1) in zip((p, v, b_row), K)]

@@ -106,6 +106,22 @@ class WalkerConfig:
         force test rejects scuffs before the planned touchdown; after it, a foot resting on the ground
         with its toe unloaded would otherwise stay a swing foot while the DCM runs on, up to the late
         touchdown). The three apply to the DCM gait; the library gait keeps its own swing and timing.
+    slip_sigma: stance-slip detection (eco_mpc.controllers.walker.slip; 0 turns it off): a slip is
+        declared when the base filter's horizontal velocity innovation exceeds slip_sigma times its
+        predicted 1-sigma (dimensionless) on every tick for slip_min_duration (s), from slip_settle (s)
+        after each touchdown on. Measured after the settle: at most 1.6 sigma on friction 1.0
+        (0.2 and -0.15 m/s), 3.3-6 sigma at every step on friction 0.2, in spikes of a few ticks:
+        one tick above 3 sigma (the default) finds it in the first step (0.29-0.32 s at 0.2 m/s),
+        five in a row only after 1.6 s, too late at 0.2 m/s. The response (DCM gait only): the swing ankle then aims at the ground
+        itself at the step's planned end (the swing's touchdown_depth becomes 0), where the horizontal
+        curve has stopped, instead of touchdown_depth below it. An impact at tangential and normal
+        speeds (v_t, v_n) needs impulses in the ratio v_t / v_n, inside the friction cone only if
+        v_t <= mu v_n: aimed 2 mm below the ground, the foot meets it 13-37 ms early at v_t = 30-250
+        mm/s and v_n = 60-100 mm/s (0.2 m/s, seed 0), which on friction 0.2 slides at every
+        touchdown and falls at 1.9-2.0 s; aimed at the ground, it lands at v_t = 0. On a floor that holds
+        (no detection) nothing changes: aiming at the ground there lands the feet while still up to
+        the touchdown height above it and walks 5-10 % too fast forward and up to 60 % too fast
+        backward (-0.24 m/s at -0.15 m/s, seed 1), so the 2 mm depth stays the default.
     heading_gain: the planner's yaw rate is yaw_rate_cmd + heading_gain (psi_ref - psi) / Ts, with psi_ref
         the integral of the commanded yaw rate and psi the stance foot's yaw (1/step), so that the feet's
         yaw tracking lag does not accumulate into a heading error.
@@ -136,6 +152,9 @@ class WalkerConfig:
     cmp_fit_delay: float = 0.06
     swing_pitch_compensation: bool = True
     land_at_planned_time: bool = True
+    slip_sigma: float = 3.0
+    slip_min_duration: float = 0.001
+    slip_settle: float = 0.06
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -164,6 +183,9 @@ class WalkerConfig:
                              "(an integral-only path loop does not damp)")
         _in(o, "cmp_offset_gain", self.cmp_offset_gain, 0.0, 1.0)
         _in(o, "cmp_fit_delay", self.cmp_fit_delay, 0.0, 0.1)
+        _in(o, "slip_sigma", self.slip_sigma, 0.0, 20.0)
+        _in(o, "slip_min_duration", self.slip_min_duration, 0.001, 0.1)
+        _in(o, "slip_settle", self.slip_settle, 0.0, 0.2)
         for name in ("swing_pitch_compensation", "land_at_planned_time"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{o}.{name} must be true or false, got {getattr(self, name)!r}")

@@ -13,7 +13,9 @@ The planner itself plans about the step's effective CMP, the stance ankle shifte
 the offset that the measured DCM motion of the past steps shows (WalkerConfig.cmp_offset_gain); the
 swing ankle's landing height allows for the swing foot's pitch, and a foot that is down at the
 planned touchdown time counts as landed (WalkerConfig.swing_pitch_compensation,
-land_at_planned_time).
+land_at_planned_time). A stance foot that slides shows in the base filter's velocity innovation (leg
+odometry against the IMU); once one is seen the swing ankle aims at the ground at the planned end of
+each step, where it has stopped moving sideways (WalkerConfig.slip_sigma).
 
 With ``gait = 'library'`` the same machine tracks the offline gait library: its step timing, foothold
 separation and CoM height set the planner's nominal settings, and each single-support tick's posture,
@@ -26,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 from types import MappingProxyType
 
@@ -38,6 +41,7 @@ from eco_mpc.controllers.walker.blend import min_jerk
 from eco_mpc.controllers.walker.config import WalkerConfig
 from eco_mpc.controllers.walker.library_mode import library_parts
 from eco_mpc.controllers.walker.path_loop import PathLoop
+from eco_mpc.controllers.walker.slip import StanceSlipDetector
 from eco_mpc.controllers.wbc_command import wbc_command
 from models import bruce_data as bd
 from models.pinocchio_robot import PinocchioRobot
@@ -98,6 +102,11 @@ class MPCWalker:
         self.cmp_offset_gain = cfg.cmp_offset_gain if lib is None else 0.0
         self.pitch_compensation = cfg.swing_pitch_compensation and lib is None
         self.land_at_planned_time = cfg.land_at_planned_time and lib is None
+        # stance-slip detection and its response, the landing aimed at the ground (WalkerConfig.slip_sigma)
+        self.slip = (StanceSlipDetector(cfg.slip_sigma, cfg.slip_min_duration, cfg.slip_settle)
+                     if lib is None and cfg.slip_sigma > 0.0 else None)
+        self._swing_config = self.swing_curve.config if self.slip is not None else None
+        self.slip_detected_s = None
         kin = self.wbc.kin
         self._ankle = {s: kin.frame_id(f"ankle_{s}") for s in "lr"}
         self._sole = {s: kin.frame_id(f"sole_{s}") for s in "lr"}
@@ -150,6 +159,10 @@ class MPCWalker:
         q, v = self.estimator.reset(state, self.wbc.kin)
         self.observer.reset()
         self._observer_step = None
+        self.slip_detected_s = None
+        if self.slip is not None:
+            self.slip.reset()
+            self.swing_curve.config = self._swing_config
         self._estimate(q, v, state)
         self.xi = self.dcm_meas.copy()
         self.feedback.reset(state.q, state.qdot)
@@ -175,6 +188,8 @@ class MPCWalker:
                 "speed_bias_mps": self.speed_bias.tolist(),
                 "path_offset_m": self.path.offset, "path_correction_mps": self.path.correction,
                 "cmp_offset_m": float(self.cmp_offset),
+                # when a stance-foot slip was detected (s; None: never), see WalkerConfig.slip_sigma
+                "slip_detected_s": self.slip_detected_s,
                 # the LIP height the planner ran with (the library gait sets its own), for the viewer's DCM
                 "lip_height_m": float(self.com_height)}
 
@@ -270,6 +285,10 @@ class MPCWalker:
         q, v = self.estimator.predict(state, self._joint_acc)
         self._estimate(q, v, state)
         self.estimator.correct(self.wbc.kin, v, self._stance_feet())
+        if self.slip is not None and self.mode == WALK and not self.slip.detected:
+            kf = self.estimator.kf
+            if self.slip.update(t - self.t_step, kf.velocity_innovation, kf.velocity_innovation_std):
+                self._on_slip(t)
         a = self.cfg.dcm_filter
         dx, dy = self.dcm_meas.tolist()
         if math.isfinite(dx) and math.isfinite(dy):
@@ -295,6 +314,13 @@ class MPCWalker:
         self._tick += 1
         self.tick_timer.record(time.perf_counter() - t0)
         return cmd
+
+    def _on_slip(self, t: float) -> None:
+        """The stance foot slid: from now on the swing ankle aims at the ground at the planned end of
+        each step, where its horizontal motion has stopped (WalkerConfig.slip_sigma). The swing
+        re-reads its settings at each re-solve, so the step under way lands that way too."""
+        self.slip_detected_s = float(t)
+        self.swing_curve.config = replace(self._swing_config, touchdown_depth=0.0)
 
     def _set_mode(self, mode: str, t: float) -> None:
         self.mode = mode
