@@ -45,7 +45,7 @@ UNITS: dict[str, dict[str, str]] = {
                      "cmp_offset_gain": "1", "cmp_fit_delay": "s", "swing_pitch_compensation": "",
                      "land_at_planned_time": "", "step_up_height": "m", "touchdown_block": "m",
                      "ground_slope_memory": "steps", "ground_slope_max_deg": "deg", "slip_sigma": "1",
-                     "slip_min_duration": "s", "slip_settle": "s", "*": "1"},
+                     "slip_min_duration": "s", "slip_settle": "s", "slip_noise_sigma": "1", "*": "1"},
     "LibraryTrackingConfig": {"directory": "", "posture_weight": "1", "stance_posture_weight": "1",
                               "com_z_weight": "1", "posture_kp": _TASK_KP, "posture_kd": _TASK_KD,
                               "foot_separation": "m", "com_height": "m", "step_time": "s",

@@ -74,3 +74,32 @@ def test_a_non_finite_point_is_refused_without_touching_the_estimate():
     g = GroundSlope(memory=4.0, max_slope_deg=6.0)
     assert not g.observe([0.0, 0.0, 0.0], [0.0, float("nan"), 0.0])
     assert g.rejected == 1 and np.all(g.gradient == 0.0)
+
+
+def test_noisy_footholds_pull_the_estimate_toward_level_by_the_measured_noise():
+    """Five pairs 0.1 m apart sideways, rises +h, -h, +h, -h, +h (h = 2 mm), no forgetting to speak of.
+    With the prior length 0.01 m: s_y = 0.1 h / (5 0.01 + 1e-4); the residuals |dz - 0.1 s_y| have the
+    median h - 0.1 s_y, so sigma_dz = 1.4826 (h - 0.1 s_y), the Bayesian weight (sigma_dz / tan 3 deg)^2
+    exceeds 1e-4, and s_y = 0.1 h / (0.05 + weight). A clean 3 deg rise keeps the plain estimate."""
+    import math
+
+    from planners.ground_slope import MAD_TO_SIGMA
+
+    h = 0.002
+    g = GroundSlope(memory=1e9, max_slope_deg=6.0, prior_length=0.01, prior_slope_deg=3.0, noise_window=5,
+                    noise_min=5)
+    for k in range(5):
+        g.observe([0.0, 0.0, 0.0], [0.0, 0.1, h if k % 2 == 0 else -h])
+    s_plain = 0.1 * h / (0.05 + 1e-4)
+    sigma = MAD_TO_SIGMA * (h - 0.1 * s_plain)
+    weight = (sigma / math.tan(math.radians(3.0))) ** 2
+    assert weight > 1e-4
+    assert g.height_noise == pytest.approx(sigma, rel=1e-9)
+    assert g.gradient[1] == pytest.approx(0.1 * h / (0.05 + weight), rel=1e-9)
+    assert g.gradient[0] == 0.0
+    clean = GroundSlope(memory=1e9, max_slope_deg=6.0, noise_window=5, noise_min=5)
+    rise = 0.1 * math.tan(math.radians(3.0))
+    for _ in range(5):
+        clean.observe([0.0, 0.0, 0.0], [0.0, 0.1, rise])
+    assert clean.height_noise < 0.01 * math.tan(math.radians(3.0))  # the regularisation's own residual: under the prior
+    assert clean.gradient[1] == pytest.approx(5 * 0.1 * rise / (5 * 0.01 + 1e-4), rel=1e-12)

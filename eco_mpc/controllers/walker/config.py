@@ -131,7 +131,8 @@ class WalkerConfig:
         steeply is a step edge and is left out. Both apply to the DCM gait, as the three above.
     slip_sigma: stance-slip detection (eco_mpc.controllers.walker.slip; 0 turns it off): a slip is
         declared when the base filter's horizontal velocity innovation exceeds slip_sigma times its
-        predicted 1-sigma (dimensionless) on every tick for slip_min_duration (s), from slip_settle (s)
+        predicted 1-sigma (dimensionless), and slip_noise_sigma times its measured 1-sigma (the median
+        absolute innovation over windows of 100 tested ticks, standing before the walk included) on every tick for slip_min_duration (s), from slip_settle (s)
         after each touchdown on. Measured after the settle: at most 1.6 sigma on friction 1.0
         (0.2 and -0.15 m/s), 3.3-6 sigma at every step on friction 0.2, in spikes of a few ticks:
         one tick above 3 sigma (the default) finds it in the first step (0.29-0.32 s at 0.2 m/s),
@@ -182,6 +183,7 @@ class WalkerConfig:
     slip_sigma: float = 3.0
     slip_min_duration: float = 0.001
     slip_settle: float = 0.06
+    slip_noise_sigma: float = 5.0
     stand_com_offset_x: float = 0.0
     posture: str = "vendor_stance"
     gait: str = "dcm"
@@ -218,6 +220,7 @@ class WalkerConfig:
         _in(o, "slip_sigma", self.slip_sigma, 0.0, 20.0)
         _in(o, "slip_min_duration", self.slip_min_duration, 0.001, 0.1)
         _in(o, "slip_settle", self.slip_settle, 0.0, 0.2)
+        _in(o, "slip_noise_sigma", self.slip_noise_sigma, 1.0, 20.0)
         for name in ("swing_pitch_compensation", "land_at_planned_time"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{o}.{name} must be true or false, got {getattr(self, name)!r}")

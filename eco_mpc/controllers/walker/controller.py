@@ -111,7 +111,8 @@ class MPCWalker:
         self.ground = (GroundSlope(cfg.ground_slope_memory, cfg.ground_slope_max_deg)
                        if cfg.ground_slope_memory > 0.0 and lib is None else None)
         # stance-slip detection and its response, the landing aimed at the ground (WalkerConfig.slip_sigma)
-        self.slip = (StanceSlipDetector(cfg.slip_sigma, cfg.slip_min_duration, cfg.slip_settle)
+        self.slip = (StanceSlipDetector(cfg.slip_sigma, cfg.slip_min_duration, cfg.slip_settle,
+                                        noise_sigma=cfg.slip_noise_sigma)
                      if lib is None and cfg.slip_sigma > 0.0 else None)
         self._swing_config = self.swing_curve.config if self.slip is not None else None
         self.slip_detected_s = None
@@ -350,9 +351,13 @@ class MPCWalker:
         q, v = self.estimator.predict(state, self._joint_acc)
         self._estimate(q, v, state)
         self.estimator.correct(self.wbc.kin, v, self._stance_feet())
-        if self.slip is not None and self.mode == WALK and not self.slip.detected:
+        if self.slip is not None and not self.slip.detected:
+            # tested while walking; standing before it, the innovation's spread is measured (from
+            # the settle after the mode's start instead of a touchdown's)
             kf = self.estimator.kf
-            if self.slip.update(t - self.t_step, kf.velocity_innovation, kf.velocity_innovation_std):
+            walking = self.mode == WALK
+            tau = t - (self.t_step if walking else self.mode_log[-1][0])
+            if self.slip.update(tau, kf.velocity_innovation, kf.velocity_innovation_std, walking=walking):
                 self._on_slip(t)
         a = self.cfg.dcm_filter
         dx, dy = self.dcm_meas.tolist()

@@ -40,6 +40,28 @@ def test_the_filter_reports_a_sliding_point_in_its_velocity_innovation():
     assert kf.velocity_innovation == (0.0, 0.0) and kf.velocity_innovation_std == math.inf
 
 
+def test_the_detector_measures_the_innovation_spread_and_tests_against_it():
+    """100 tested ticks of innovations (+-0.04, +-0.02) m/s (x, y) while standing: median |e| per axis
+    0.04 / 0.02, so the measured 1-sigma is 0.04 MAD_TO_SIGMA = 0.0593 m/s (the larger axis). With the
+    filter's sqrt(d) = 0.01 (3 sigma: 0.03 m/s) a tick at |e| = 0.25 is then below 5 x 0.0593 = 0.297
+    (no slip), one at |e| = 0.3 above it; before the window is full the filter's threshold alone
+    applies. Standing ticks are measured, never tested."""
+    from eco_mpc.controllers.sensor_filters import MAD_TO_SIGMA, WINDOW
+
+    det = StanceSlipDetector(sigma=3.0, min_duration=0.001, settle=0.06, noise_sigma=5.0)
+    assert det.update(0.07, (0.25, 0.0), 0.01)  # no measured spread yet: 0.25 > 3 x 0.01
+    det.reset()
+    for k in range(WINDOW):
+        s = 1.0 if k % 2 else -1.0
+        assert not det.update(0.07, (0.04 * s, 0.02 * s), 0.01, walking=False)
+    assert det.noise_sigma == pytest.approx(0.04 * MAD_TO_SIGMA, rel=1e-12)
+    assert not det.update(0.07, (0.0, 0.25), 0.01)
+    assert not det.update(0.01, (0.0, 0.3), 0.01)  # inside the settle: neither measured nor tested
+    assert det.update(0.07, (0.0, 0.3), 0.01)
+    with pytest.raises(ValueError, match="noise_sigma"):
+        StanceSlipDetector(sigma=3.0, min_duration=0.001, settle=0.0, noise_sigma=0.0)
+
+
 def test_the_detector_needs_the_threshold_held_after_the_settle_and_latches():
     """k = 3, sqrt(d) = 0.02 m/s: the threshold is 0.06 m/s on |e|; (0.048, 0.036) has |e| = 0.06
     (not above), (0.05, 0.04) has 0.064 (above)."""
@@ -59,7 +81,7 @@ def test_the_detector_needs_the_threshold_held_after_the_settle_and_latches():
 
 
 @pytest.mark.parametrize("field, value", [("slip_sigma", -1.0), ("slip_min_duration", 0.0),
-                                          ("slip_settle", 0.5)])
+                                          ("slip_settle", 0.5), ("slip_noise_sigma", 0.5)])
 def test_slip_settings_are_validated(field, value):
     with pytest.raises(ValueError, match=field):
         WalkerConfig(**{field: value})
