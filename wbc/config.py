@@ -42,8 +42,7 @@ class WBCConfig:
       swing foot pitch and yaw: Kp, Kd, weight w_swing_foot_orientation.
       posture (legs) and arm hold: joint PD accelerations, weights w_posture and w_arm_hold.
     Regularization: reg_vdot on every acceleration, reg_force on every force component.
-    Contacts: friction pyramid |fx| + |fy| <= mu fz (inscribed in the cone of coefficient mu), stance
-    normal force in [fz_min, fz_max] N.
+    Contacts: friction pyramid mu, stance normal force in [fz_min, fz_max] N.
     Solver: a planners.qp back end (one of SOLVERS, or 'qpsolvers:<name>' for cross-checks);
     solver_eps the tolerance of the iterative back ends; solver_max_iter their iteration limit
     (None: the back end's default).
