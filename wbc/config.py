@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from planners.qp import SOLVERS, check_solver_name
+from wbc.limits import PYRAMID_SHAPES
 
 __all__ = ["JointFeedbackConfig", "SOLVERS", "WBCConfig", "standing_wbc_config"]
 
@@ -42,7 +43,8 @@ class WBCConfig:
       swing foot pitch and yaw: Kp, Kd, weight w_swing_foot_orientation.
       posture (legs) and arm hold: joint PD accelerations, weights w_posture and w_arm_hold.
     Regularization: reg_vdot on every acceleration, reg_force on every force component.
-    Contacts: friction pyramid mu, stance normal force in [fz_min, fz_max] N.
+    Contacts: friction pyramid |fx| + |fy| <= mu fz (friction_pyramid 'inscribed', inside the cone of
+    coefficient mu) or |fx|, |fy| <= mu fz ('square'), stance normal force in [fz_min, fz_max] N.
     Solver: a planners.qp back end (one of SOLVERS, or 'qpsolvers:<name>' for cross-checks);
     solver_eps the tolerance of the iterative back ends; solver_max_iter their iteration limit
     (None: the back end's default).
@@ -82,6 +84,7 @@ class WBCConfig:
     reg_force: float = 1e-3
     # contact limits
     mu: float = 0.5
+    friction_pyramid: str = "inscribed"
     fz_min: float = 1.0
     fz_max: float = 100.0
     # torque envelope: motor peak (N m); None keeps models.actuation's figure
@@ -109,6 +112,8 @@ class WBCConfig:
         _check_range(o, "reg_vdot", self.reg_vdot, 1e-9, 1.0)
         _check_range(o, "reg_force", self.reg_force, 1e-9, 1.0)
         _check_range(o, "mu", self.mu, 0.01, 5.0)
+        if self.friction_pyramid not in PYRAMID_SHAPES:
+            raise ValueError(f"{o}.friction_pyramid must be one of {PYRAMID_SHAPES}, got {self.friction_pyramid!r}")
         _check_range(o, "fz_min", self.fz_min, 0.0, 1e3)
         _check_range(o, "fz_max", self.fz_max, 0.0, 1e4)
         if self.fz_min > self.fz_max:

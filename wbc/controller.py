@@ -4,7 +4,7 @@ Variables x = [vdot (nv = 22), f (4 points x 3)] = 34, the same in every phase.
 
     min  sum_tasks || J vdot + Jdot v - a_des ||^2_W + reg_vdot ||vdot||^2 + reg_force ||f||^2
     s.t. M_b vdot + h_b = J_b^T f                          (floating-base rows, 6)
-         |fx|, |fy| <= mu fz                              (friction pyramid, 16)
+         |fx| + |fy| <= mu fz                             (friction pyramid, 16)
          fz in [fz_min, fz_max] (stance), fz = 0 (swing)  (4)
          -peak <= A^T (M_j vdot + h_j - J_j^T f) <= peak  (motor envelope of the 10 leg joints)
 
@@ -99,7 +99,7 @@ class WholeBodyController:
         # constraints
         peak = {} if config.motor_peak is None else {"peak": config.motor_peak}
         self.dynamics = FloatingBaseDynamics()
-        self.friction = FrictionPyramid(config.mu, N_POINTS)
+        self.friction = FrictionPyramid(config.mu, N_POINTS, config.friction_pyramid)
         self.normal_force = NormalForceBounds(N_POINTS, config.fz_min, config.fz_max)
         self.torque_envelope = TorqueEnvelope.from_one_sided(*torque_envelope(**peak), self._leg)
         self.limits = [self.dynamics, self.friction, self.normal_force, self.torque_envelope, *extra_limits]

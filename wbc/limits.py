@@ -14,7 +14,7 @@ an inequality), so a limit writes only what it needs. ``kin`` is a
 
 The limits of BRUCE's QP:
     FloatingBaseDynamics   M_b vdot + h_b = J_b^T f                     (6 rows)
-    FrictionPyramid        |fx| <= mu fz, |fy| <= mu fz per point          (4 per point)
+    FrictionPyramid        |fx| + |fy| <= mu fz per point                  (4 per point)
     NormalForceBounds      fz in [fz_min, fz_max] in stance, fz = 0 in swing   (1 per point)
     TorqueEnvelope         lo <= G (M_j vdot + h_j - J_j^T f) <= hi       (the motor envelope)
 """
@@ -120,21 +120,29 @@ class FloatingBaseDynamics(Limit):
         np.negative(h_b, out=lower)
 
 
-class FrictionPyramid(Limit):
-    """Linearized friction cones: fx - mu fz <= 0, -fx - mu fz <= 0 and the same in y, per point
-    (4 rows per point, in world axes: the ground is taken flat). Constant rows.
+#: the friction pyramid's shapes: inside the cone of coefficient mu, or the square around it
+PYRAMID_SHAPES = ("inscribed", "square")
 
-    This square admits sqrt(2) mu on the diagonals, beyond the cone of coefficient mu; mu is the
-    controller's own margin (WBCConfig.mu 0.5 against the bench floor's 1.0), not the floor's. The
-    inscribed diamond |fx| + |fy| <= mu fz (MuJoCo's pyramidal cone) was tried: no cell of the fault
-    matrix changed for the DCM gait (friction 0.2 included, which the slip detection holds), and the
-    tracked gait library lost 12-15 % of its 0.2 m/s pace (seeds 1 and 2)."""
+
+class FrictionPyramid(Limit):
+    """Linearized friction cones, inscribed: +-fx +-fy - mu fz <= 0 per point (4 rows per point, in
+    world axes: the ground is taken flat). Constant rows.
+
+    The four faces are those of the pyramid spanned by the edges fz (e_z +- mu e_x) and fz (e_z +- mu
+    e_y), which is MuJoCo's pyramidal cone for a condim-3 contact, and which lies inside the circular
+    cone |f_t| <= mu fz (it reaches it on the axes, mu / sqrt(2) on the diagonals). The square
+    |fx|, |fy| <= mu fz would admit sqrt(2) mu on the diagonals, a tangential force the floor cannot
+    give: the QP then plans a stance foot that slides. ``shape='square'`` builds that square
+    (fx -+ mu fz <= 0, the same in y) for references planned with it (the gait optimiser's)."""
 
     name = "friction_pyramid"
 
-    def __init__(self, mu: float, n_points: int):
+    def __init__(self, mu: float, n_points: int, shape: str = "inscribed"):
         if not mu > 0.0:
             raise ValueError(f"friction coefficient mu must be positive, got {mu}")
+        if shape not in PYRAMID_SHAPES:
+            raise ValueError(f"friction pyramid shape must be one of {PYRAMID_SHAPES}, got {shape!r}")
+        self.shape = shape
         self.mu = float(mu)
         self.n_points = int(n_points)
         self.dim = 4 * self.n_points
@@ -142,8 +150,11 @@ class FrictionPyramid(Limit):
     def setup(self, layout, rows, lower, upper) -> None:
         for k in range(self.n_points):
             fz = layout.force_column(k, 2)
-            for j, (axis, sign) in enumerate(((0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0))):
-                rows[4 * k + j, layout.force_column(k, axis)] = sign
+            faces = (((1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)) if self.shape == "inscribed"
+                     else ((1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)))
+            for j, (sx, sy) in enumerate(faces):
+                rows[4 * k + j, layout.force_column(k, 0)] = sx
+                rows[4 * k + j, layout.force_column(k, 1)] = sy
                 rows[4 * k + j, fz] = -self.mu
         upper[:] = 0.0
 

@@ -63,10 +63,24 @@ def test_friction_and_normal_force_rows(state):
     fric = FrictionPyramid(0.5, N_POINTS)
     rows, lower, upper = fric.compute_rows(kin, layout)
     f = np.zeros(layout.n)
-    f[layout.force] = np.tile([3.0, -1.0, 10.0], N_POINTS)  # |fx| = 3 <= 5, |fy| = 1 <= 5
+    f[layout.force] = np.tile([3.0, -1.0, 10.0], N_POINTS)  # |fx| + |fy| = 4 <= mu fz = 5
     assert np.all(rows @ f <= upper) and np.all(np.isneginf(lower))
-    f[layout.force_column(2, 0)] = 6.0  # point 2 leaves its cone
-    assert np.flatnonzero(rows @ f > upper).tolist() == [8]
+    f[layout.force_column(2, 0)] = 4.5  # point 2: |f_t| = 4.6 < 5 but |fx| + |fy| = 5.5: off the diamond
+    # rows 4k + j are (+fx +fy, +fx -fy, -fx +fy, -fx -fy): only (+fx, -fy) of point 2 is violated
+    assert np.flatnonzero(rows @ f > upper).tolist() == [9]
+    np.testing.assert_allclose((rows @ f)[9], 4.5 + 1.0 - 5.0)
+    f[layout.force_column(2, 0)] = 3.5  # (3.5, -1.5): |fx| + |fy| = mu fz, on that face
+    f[layout.force_column(2, 1)] = -1.5
+    np.testing.assert_allclose((rows @ f)[9], 0.0, atol=1e-12)
+    # the square (rows +fx, -fx, +fy, -fy): (4.5, -1) at fz = 10 is inside, (5.5, -1) is out on +fx
+    square = FrictionPyramid(0.5, N_POINTS, shape="square")
+    rows_sq, _, upper_sq = square.compute_rows(kin, layout)
+    f[layout.force_column(2, 0)], f[layout.force_column(2, 1)] = 4.5, -1.0
+    assert np.all(rows_sq @ f <= upper_sq)
+    f[layout.force_column(2, 0)] = 5.5
+    assert np.flatnonzero(rows_sq @ f > upper_sq).tolist() == [8]
+    with pytest.raises(ValueError, match="shape"):
+        FrictionPyramid(0.5, N_POINTS, shape="round")
     normal = NormalForceBounds(N_POINTS, 1.0, 100.0)
     normal.set_contacts(np.array([True, True, False, False]), fz_min=np.array([0.0, 2.0, 5.0, 5.0]))
     rows, lower, upper = normal.compute_rows(kin, layout)

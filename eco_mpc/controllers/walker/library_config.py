@@ -42,6 +42,11 @@ class LibraryTrackingConfig:
         2.47 W at 100, 2.19 W at 10). Lower still trades 0.2 m/s for 0.1 m/s (with the roll gains
         below, 20 s): 3 gives 1.98-2.01 W at 0.1 m/s (seeds 0-2) but fell at 0.2 m/s (seed 0); 1
         gives 1.94-1.96 W but walks 0.174 m/s at 0.2 m/s (seed 1).
+    friction_pyramid: the QP's friction pyramid in library mode (None keeps WBCConfig's, 'inscribed'):
+        'square', the one the gait optimiser plans the library's references with
+        (planners/gait/problem.py), so that the tracked forces stay feasible. With the inscribed one
+        the library walked 0.171 and 0.175 m/s at 0.2 m/s (seeds 1 and 2, 20 s), 4 of 10 energy-bench
+        runs more than 10 % slow.
     roll_kp, roll_kd: the base orientation task's roll gains in library mode (1/s^2, 1/s; None keeps
         WBCConfig's base_kp[0], base_kd[0]: 1000 and 50); pitch and yaw keep theirs. The straight
         library knee leaves the lateral balance to the hip rolls, and a stiff roll task turns every
@@ -78,6 +83,7 @@ class LibraryTrackingConfig:
     com_z_weight: float | None = 10.0
     roll_kp: float | None = 300.0
     roll_kd: float | None = 70.0
+    friction_pyramid: str | None = "square"
     step_time_margin: float = 0.06
     select_by: str = "step_length"
     rise_time: float = 1.0
@@ -94,6 +100,8 @@ class LibraryTrackingConfig:
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f"{o}.{name}={v} is outside [{lo}, {hi}]")
+        if self.friction_pyramid not in (None, "inscribed", "square"):
+            raise ValueError(f"{o}.friction_pyramid must be 'inscribed', 'square' or None, got {self.friction_pyramid!r}")
         if self.select_by not in ("step_length", "speed"):
             raise ValueError(f"{o}.select_by must be 'step_length' or 'speed', got {self.select_by!r}")
         if not (0.0 <= self.step_time_margin <= 0.2):

@@ -43,6 +43,8 @@ def library_parts(cfg: WalkerConfig) -> LibraryParts | None:
     for gains, value in (("base_kp", lib.roll_kp), ("base_kd", lib.roll_kd)):
         if value is not None:   # roll only: pitch and yaw keep the QP's gains
             changes[gains] = (float(value), *getattr(cfg.wbc, gains)[1:])
+    if lib.friction_pyramid is not None:
+        changes["friction_pyramid"] = lib.friction_pyramid
     wbc = replace(cfg.wbc, **changes)
     # double support keeps the one weight (wbc.w_posture); single support weights the legs apart
     source.set_posture_weights(wbc.w_posture, wbc.w_posture if lib.stance_posture_weight is None

@@ -44,6 +44,17 @@ def test_gait_field_defaults_to_dcm_and_is_validated():
     assert library_parts(WalkerConfig()) is None
 
 
+def test_the_library_tracks_with_the_gait_optimisers_friction_pyramid():
+    """The gait optimiser plans with the square pyramid; the library's QP uses it, the DCM gait's the
+    inscribed one; None keeps the WBC's."""
+    assert make_controller("mpc").wbc.friction.shape == "inscribed"
+    assert make_controller("mpc:gait=library").wbc.friction.shape == "square"
+    kept = library_parts(WalkerConfig(gait="library", library=LibraryTrackingConfig(friction_pyramid=None)))
+    assert kept.wbc.friction_pyramid == WalkerConfig().wbc.friction_pyramid == "inscribed"
+    with pytest.raises(ValueError, match="friction_pyramid"):
+        LibraryTrackingConfig(friction_pyramid="round")
+
+
 def test_library_roll_gains_replace_only_the_roll_of_the_base_task():
     base = WalkerConfig()
     parts = library_parts(WalkerConfig(gait="library", library=LibraryTrackingConfig(roll_kp=250.0, roll_kd=60.0)))
