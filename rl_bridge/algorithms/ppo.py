@@ -216,8 +216,8 @@ class PPO:
 
     def _policy_loss(self, batch: dict, adapt_lr: bool = True):
         """The policy part of one mini-batch's loss: (objective [+ mirror penalty], entropy, KL to the
-        rollout's policy, the batch mirror cost or None, the objective's metrics); ``adapt_lr``: let
-        the adaptive schedule see this batch's KL."""
+        rollout's policy, the batch mirror cost or None, the objective's metrics, the action mean);
+        ``adapt_lr``: let the adaptive schedule see this batch's KL."""
         p = self.config.ppo
         dist = self.actor_critic.distribution(batch["observations"])
         log_prob = dist.log_prob(batch["actions"]).sum(-1)
@@ -233,7 +233,7 @@ class PPO:
                                                   mirror_cost)
         if mirror_cost is not None and self.config.mirror.mode == "penalty":
             policy_loss = policy_loss + self.config.mirror.weight * mirror_cost
-        return policy_loss, entropy, kl, mirror_cost, info
+        return policy_loss, entropy, kl, mirror_cost, info, dist.mean
 
     def update(self) -> dict[str, float]:
         """One learning iteration over the stored rollout; returns averaged metrics.
@@ -258,8 +258,8 @@ class PPO:
         for batch in storage.mini_batch_generator(p.num_mini_batches, p.num_learning_epochs, self.generator):
             # in the warm-up the policy terms are evaluated for the metrics only, without gradient
             with torch.set_grad_enabled(not critic_only):
-                policy_loss, entropy, kl, mirror_cost, info = self._policy_loss(batch, adapt_lr=not critic_only)
-                bc = (self.warm_start.bc_loss(self.actor_critic.act_inference, batch["observations"])
+                policy_loss, entropy, kl, mirror_cost, info, mean = self._policy_loss(batch, adapt_lr=not critic_only)
+                bc = (self.warm_start.bc_loss(mean, batch["observations"])
                       if self.warm_start.reference is not None else None)
             values = self.actor_critic.evaluate(batch["critic_observations"]).reshape(-1)
             v_loss = value_loss(values, batch["values"], batch["returns"], p.clip_param,

@@ -78,13 +78,15 @@ class WarmStart:
             return 0.0
         return c.bc_weight * max(0.0, 1.0 - (iteration - c.critic_warmup_iterations) / c.bc_decay_iterations)
 
-    def bc_loss(self, actor: nn.Module, obs: torch.Tensor) -> torch.Tensor:
-        """``mean_batch || actor(obs) - mu_0(obs) ||^2`` (unweighted), with gradient into ``actor``."""
+    def bc_loss(self, mean: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
+        """``mean_batch || mu_theta(obs) - mu_0(obs) ||^2`` (unweighted) from the actor's output ``mean``
+        = mu_theta(obs) (the update has it already, its policy distribution's mean), with gradient
+        through ``mean``."""
         if self.reference is None:
             raise RuntimeError("the behaviour-cloning term is off (WarmStartConfig.bc_weight = 0)")
         with torch.no_grad():
             target = self.reference(obs)
-        return (actor(obs) - target).square().sum(-1).mean()
+        return (mean - target).square().sum(-1).mean()
 
     def state_dict(self) -> dict:
         """The reference actor's weights (a resumed run clones toward the same ``mu_0``)."""

@@ -37,10 +37,10 @@ def test_bc_loss_is_the_squared_distance_to_the_initial_actor():
     actor = torch.nn.Linear(2, 2)
     ws = WarmStart(actor, WarmStartConfig(bc_weight=0.5))
     obs = torch.tensor([[1.0, 0.0], [0.0, 2.0]])
-    assert ws.bc_loss(actor, obs).item() == 0.0
+    assert ws.bc_loss(actor(obs), obs).item() == 0.0
     with torch.no_grad():
         actor.bias += torch.tensor([0.1, -0.2])  # every action moves by (0.1, -0.2): 0.01 + 0.04
-    loss = ws.bc_loss(actor, obs)
+    loss = ws.bc_loss(actor(obs), obs)
     assert loss.item() == pytest.approx(0.05)
     loss.backward()
     assert actor.bias.grad.tolist() == pytest.approx([0.2, -0.4])  # d/db mean ||db||^2 = 2 db
