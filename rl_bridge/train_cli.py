@@ -270,14 +270,11 @@ def check_init_actor(path, actor_hidden) -> None:
     """Refuse, before anything is built, an --init-actor that is not a checkpoint with an actor of the
     hidden sizes this run builds (the runner checks the input and output sizes again)."""
     from rl_bridge.networks import linear_sizes
-    from rl_bridge.policies import check_checkpoint, check_policy_path, detect_format, load_checkpoint
+    from rl_bridge.runners.on_policy import read_actor_checkpoint
 
     try:
-        file = check_policy_path(path)
-        if detect_format(file) != "checkpoint":
-            raise ConfigError(f"--init-actor {file} is an exported policy; give a torch checkpoint (.pt) of the "
-                              f"actor to start from")
-        hidden = linear_sizes(check_checkpoint(load_checkpoint(file), file), "actor")[1:-1]
+        file, saved = read_actor_checkpoint(path)
+        hidden = linear_sizes(saved, "actor")[1:-1]
     except (OSError, KeyError, ValueError) as exc:
         raise ConfigError(f"--init-actor: {exc}") from None
     if tuple(hidden) != tuple(actor_hidden):

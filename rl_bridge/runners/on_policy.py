@@ -85,18 +85,27 @@ class RunnerConfig:
             raise ValueError(f"RunnerConfig.init_std={self.init_std} is outside (0, 10]")
 
 
-def load_actor_weights(actor_critic: ActorCritic, path: str | Path) -> Path:
-    """Copy the ``actor.*`` weights of the checkpoint at ``path`` (or of the shipped policy of that
-    name) into ``actor_critic``; returns the file read. ValueError naming both layer lists when the
-    sizes differ; the critics and the std are left as they are."""
-    from rl_bridge.networks import linear_sizes
+def read_actor_checkpoint(path: str | Path) -> tuple[Path, dict]:
+    """The file and the ``model_state_dict`` of the training checkpoint at ``path`` (or of the shipped
+    policy of that name), whose ``actor.*`` weights a run can start from. FileNotFoundError /
+    IsADirectoryError for a missing path, KeyError for missing keys, ValueError for an exported
+    policy or a damaged file, each naming it."""
     from rl_bridge.policies import check_checkpoint, check_policy_path, detect_format, load_checkpoint
 
     file = check_policy_path(path)
     if detect_format(file) != "checkpoint":
         raise ValueError(f"init actor {file}: an exported policy (TorchScript or ONNX); a run starts from the "
                          f"weights of a torch checkpoint (.pt with 'model_state_dict')")
-    saved = check_checkpoint(load_checkpoint(file), file)
+    return file, check_checkpoint(load_checkpoint(file), file)
+
+
+def load_actor_weights(actor_critic: ActorCritic, path: str | Path) -> Path:
+    """Copy the ``actor.*`` weights of the checkpoint at ``path`` (:func:`read_actor_checkpoint`) into
+    ``actor_critic``; returns the file read. ValueError naming both layer lists when the sizes differ;
+    the critics and the std are left as they are."""
+    from rl_bridge.networks import linear_sizes
+
+    file, saved = read_actor_checkpoint(path)
     actor = {k[len("actor."):]: v for k, v in saved.items() if k.startswith("actor.")}
     built = linear_sizes(actor_critic.state_dict(), "actor")
     have = linear_sizes(saved, "actor")
