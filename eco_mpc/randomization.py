@@ -191,10 +191,14 @@ def apply_plant_params(m, base_body: int, leg_dofs: np.ndarray, nominal: dict, p
                                                           else 0.0)
 
 
+#: the summary's names of the fields :func:`nominal_plant_params` reads
+PLANT_VALUE_NAMES = {"body_mass": "base_mass_kg", "body_ipos": "base_com_m", "geom_friction": "geom_friction",
+                     "geom_solref": "contact_damping_ratio", "dof_frictionloss": "leg_frictionloss_nm",
+                     "dof_armature": "leg_armature_kgm2"}
+
+
 def plant_values(m, base_body: int, leg_dofs: np.ndarray) -> dict:
     """The model's values of the fields :func:`apply_plant_params` sets, as plain lists and floats
     (for a run's summary): what the plant actually ran with."""
-    return {"base_mass_kg": float(m.body_mass[base_body]), "base_com_m": m.body_ipos[base_body].tolist(),
-            "geom_friction": m.geom_friction[:, 0].tolist(), "contact_damping_ratio": m.geom_solref[:, 1].tolist(),
-            "leg_frictionloss_nm": m.dof_frictionloss[leg_dofs].tolist(),
-            "leg_armature_kgm2": m.dof_armature[leg_dofs].tolist()}
+    return {PLANT_VALUE_NAMES[k]: np.asarray(v).tolist()
+            for k, v in nominal_plant_params(m, base_body, leg_dofs).items()}
